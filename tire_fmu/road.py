@@ -1,0 +1,363 @@
+"""Road surfaces sampled by the contact solver at each contact node's own position.
+
+Conventions (TYDEX-like road frame): ``s`` [m] is the road coordinate, increasing in the direction of
+travel; heights are in metres, up positive, relative to the reference plane.  A :class:`Road` combines
+
+- a *base surface* under the wheel: flat, or a drum of radius R_d (convex circle, for drum rigs), expressed
+  as height versus the horizontal offset x from the point below the axle, and
+- a *profile* of obstacles along the road coordinate (cleats, steps, potholes, a CSV trace), which moves
+  under the wheel as it travels (on a drum: wrapped on the drum surface).
+
+The contact solver asks for ``road.height(s_axle, x_offsets)``: the height of the road at horizontal offsets
+``x_offsets`` (forward positive) from the axle when the point of the road under the axle is ``s_axle``.
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Sequence
+
+import numpy as np
+
+
+class RoadError(ValueError):
+    """A road or profile definition is invalid."""
+
+
+def _check_positive(name: str, value: float, allow_zero: bool = False) -> float:
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        raise RoadError(f"road parameter {name!r} must be a number, got {value!r}") from None
+    if not math.isfinite(v) or v < 0 or (v == 0 and not allow_zero):
+        bound = ">= 0" if allow_zero else "> 0"
+        raise RoadError(f"road parameter {name!r} = {value!r} must be finite and {bound}")
+    return v
+
+
+def _check_finite(name: str, value: float) -> float:
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        raise RoadError(f"road parameter {name!r} must be a number, got {value!r}") from None
+    if not math.isfinite(v):
+        raise RoadError(f"road parameter {name!r} = {value!r} must be finite")
+    return v
+
+
+class Profile:
+    """Obstacle profile z(s) along the road coordinate; subclasses implement :meth:`height`."""
+
+    def height(self, s: np.ndarray) -> np.ndarray:  # pragma: no cover - interface
+        raise NotImplementedError
+
+    def extent(self) -> tuple[float, float]:
+        """Road-coordinate interval outside of which the profile is flat (height 0)."""
+        return (-math.inf, math.inf)
+
+    def max_height(self) -> float:
+        """Largest height of the profile [m] (used to bound the contact search)."""
+        return 0.0
+
+
+class FlatProfile(Profile):
+    """No obstacle."""
+
+    def height(self, s):
+        return np.zeros_like(np.asarray(s, dtype=float))
+
+    def extent(self):
+        return (0.0, 0.0)
+
+
+@dataclass
+class RectangularCleat(Profile):
+    """Rectangular cleat: ``height`` [m] over ``width`` [m] starting at road coordinate ``position`` [m]."""
+
+    height_m: float
+    width: float
+    position: float
+
+    def __post_init__(self):
+        self.height_m = _check_finite("height", self.height_m)
+        self.width = _check_positive("width", self.width)
+        self.position = _check_finite("position", self.position)
+
+    def height(self, s):
+        s = np.asarray(s, dtype=float)
+        return np.where((s >= self.position) & (s <= self.position + self.width), self.height_m, 0.0)
+
+    def extent(self):
+        return (self.position, self.position + self.width)
+
+    def max_height(self):
+        return max(self.height_m, 0.0)
+
+
+@dataclass
+class TrapezoidalCleat(Profile):
+    """Trapezoidal cleat: top ``top_width`` [m], ramps of ``ramp_length`` [m] each side, start ``position``."""
+
+    height_m: float
+    top_width: float
+    ramp_length: float
+    position: float
+
+    def __post_init__(self):
+        self.height_m = _check_finite("height", self.height_m)
+        self.top_width = _check_positive("top_width", self.top_width, allow_zero=True)
+        self.ramp_length = _check_positive("ramp_length", self.ramp_length)
+        self.position = _check_finite("position", self.position)
+
+    def height(self, s):
+        s = np.asarray(s, dtype=float) - self.position
+        r, w = self.ramp_length, self.top_width
+        frac = np.clip(np.minimum(s / r, (2 * r + w - s) / r), 0.0, 1.0)
+        return self.height_m * frac
+
+    def extent(self):
+        return (self.position, self.position + 2 * self.ramp_length + self.top_width)
+
+    def max_height(self):
+        return max(self.height_m, 0.0)
+
+
+@dataclass
+class HalfRoundCleat(Profile):
+    """Half-round (semicircular) cleat of radius ``radius`` [m] centred at road coordinate ``centre``."""
+
+    radius: float
+    centre: float
+
+    def __post_init__(self):
+        self.radius = _check_positive("radius", self.radius)
+        self.centre = _check_finite("centre", self.centre)
+
+    def height(self, s):
+        d = np.asarray(s, dtype=float) - self.centre
+        return np.sqrt(np.clip(self.radius ** 2 - d * d, 0.0, None))
+
+    def extent(self):
+        return (self.centre - self.radius, self.centre + self.radius)
+
+    def max_height(self):
+        return self.radius
+
+
+@dataclass
+class Step(Profile):
+    """Step of ``height`` [m] (negative: step down) at road coordinate ``position`` [m]."""
+
+    height_m: float
+    position: float
+
+    def __post_init__(self):
+        self.height_m = _check_finite("height", self.height_m)
+        self.position = _check_finite("position", self.position)
+
+    def height(self, s):
+        return np.where(np.asarray(s, dtype=float) >= self.position, self.height_m, 0.0)
+
+    def extent(self):
+        return (self.position, math.inf)
+
+    def max_height(self):
+        return max(self.height_m, 0.0)
+
+
+@dataclass
+class Pothole(Profile):
+    """Rectangular pothole of ``depth`` [m] (> 0) and ``length`` [m] starting at ``position`` [m]."""
+
+    depth: float
+    length: float
+    position: float
+
+    def __post_init__(self):
+        self.depth = _check_positive("depth", self.depth)
+        self.length = _check_positive("length", self.length)
+        self.position = _check_finite("position", self.position)
+
+    def height(self, s):
+        s = np.asarray(s, dtype=float)
+        return np.where((s >= self.position) & (s <= self.position + self.length), -self.depth, 0.0)
+
+    def extent(self):
+        return (self.position, self.position + self.length)
+
+
+class TabulatedProfile(Profile):
+    """Profile from samples (s_i, z_i), linear interpolation, held constant beyond the ends.
+
+    Args:
+        s: road coordinates [m], strictly increasing, shape (M,), M >= 2.
+        z: heights [m], shape (M,).
+    """
+
+    def __init__(self, s: Sequence[float], z: Sequence[float], label: str = "profile"):
+        s = np.asarray(s, dtype=float)
+        z = np.asarray(z, dtype=float)
+        if s.ndim != 1 or z.ndim != 1 or len(s) != len(z):
+            raise RoadError(f"{label}: s and z must be 1-D arrays of equal length, got {s.shape} and {z.shape}")
+        if len(s) < 2:
+            raise RoadError(f"{label}: needs at least 2 samples, got {len(s)}")
+        if not (np.all(np.isfinite(s)) and np.all(np.isfinite(z))):
+            bad = int(np.flatnonzero(~(np.isfinite(s) & np.isfinite(z)))[0])
+            raise RoadError(f"{label}: non-finite value at row {bad}: s = {s[bad]!r}, z = {z[bad]!r}")
+        ds = np.diff(s)
+        if np.any(ds <= 0):
+            bad = int(np.flatnonzero(ds <= 0)[0])
+            raise RoadError(f"{label}: s must be strictly increasing; s[{bad}] = {s[bad]!r} >= "
+                            f"s[{bad + 1}] = {s[bad + 1]!r}")
+        self.s = s
+        self.z = z
+        self.label = label
+
+    @classmethod
+    def from_csv(cls, path: str | Path) -> "TabulatedProfile":
+        """Read a CSV of two columns (s [m], z [m]); a header row is allowed."""
+        path = Path(path)
+        if not path.is_file():
+            raise RoadError(f"road profile file {str(path)!r} does not exist")
+        rows = []
+        with path.open(newline="") as fh:
+            for i, row in enumerate(csv.reader(fh)):
+                if not row or row[0].strip().startswith("#"):
+                    continue
+                try:
+                    rows.append((float(row[0]), float(row[1])))
+                except (ValueError, IndexError):
+                    if i == 0 and not rows:
+                        continue  # header
+                    raise RoadError(f"{path}: row {i + 1} is not two numbers: {row!r}") from None
+        if not rows:
+            raise RoadError(f"{path}: no data rows")
+        arr = np.array(rows)
+        return cls(arr[:, 0], arr[:, 1], label=str(path))
+
+    def height(self, s):
+        return np.interp(np.asarray(s, dtype=float), self.s, self.z)
+
+    def extent(self):
+        return (float(self.s[0]), float(self.s[-1]))
+
+    def max_height(self):
+        return float(max(self.z.max(), 0.0))
+
+
+class CompositeProfile(Profile):
+    """Sum of several profiles."""
+
+    def __init__(self, parts: Sequence[Profile]):
+        self.parts = list(parts)
+
+    def height(self, s):
+        s = np.asarray(s, dtype=float)
+        out = np.zeros_like(s)
+        for p in self.parts:
+            out = out + p.height(s)
+        return out
+
+    def extent(self):
+        if not self.parts:
+            return (0.0, 0.0)
+        ext = [p.extent() for p in self.parts]
+        return (min(e[0] for e in ext), max(e[1] for e in ext))
+
+    def max_height(self):
+        return float(sum(p.max_height() for p in self.parts))
+
+
+class Road:
+    """Road = base surface (flat or drum) + obstacle profile.
+
+    Args:
+        profile: obstacle profile along the road coordinate (default flat).
+        drum_radius: radius of a drum rig [m]; 0 for a flat road. On a drum the profile is wrapped on the
+            drum surface (road coordinate = arc length), and the surface falls away from the top as
+            sqrt(R_d^2 - x^2) - R_d.
+    """
+
+    def __init__(self, profile: Profile | None = None, drum_radius: float = 0.0):
+        self.profile = profile if profile is not None else FlatProfile()
+        self.drum_radius = _check_positive("drum_radius", drum_radius, allow_zero=True)
+        if 0 < self.drum_radius < 0.3:
+            raise RoadError(f"road parameter 'drum_radius' = {drum_radius!r} m is too small for a tire "
+                            "drum (>= 0.3 m, or 0 for a flat road)")
+
+    def base(self, x: np.ndarray) -> np.ndarray:
+        """Height of the base surface at horizontal offset x [m] from below the axle."""
+        x = np.asarray(x, dtype=float)
+        if self.drum_radius == 0.0:
+            return np.zeros_like(x)
+        Rd = self.drum_radius
+        return np.sqrt(np.clip(Rd * Rd - x * x, 0.0, None)) - Rd
+
+    def height(self, s_axle: float, x: np.ndarray) -> np.ndarray:
+        """Road height [m] at forward offsets ``x`` [m] from the axle, the axle being over road coordinate ``s_axle``."""
+        x = np.asarray(x, dtype=float)
+        if self.drum_radius:
+            arc = self.drum_radius * np.arcsin(np.clip(x / self.drum_radius, -1.0, 1.0))
+        else:
+            arc = x
+        return self.base(x) + self.profile.height(s_axle + arc)
+
+    def max_height(self) -> float:
+        """Upper bound of the road height [m]."""
+        return self.profile.max_height()
+
+
+def profile_from_spec(spec: dict | str | None) -> Profile:
+    """Build a profile from a scenario/FMU specification.
+
+    Accepted forms: ``None``/``""``/``"flat"``; a dict with ``type`` in {flat, rectangular_cleat,
+    trapezoidal_cleat, half_round_cleat, step, pothole, csv} and the type's fields (SI units:
+    ``height``, ``width``, ``position``, ``top_width``, ``ramp_length``, ``radius``, ``centre``, ``depth``,
+    ``length``, ``path``); a string ``"rectangular_cleat:height=0.01,width=0.02,position=1.0"``; or a
+    path to a CSV file (s, z).
+    """
+    if spec is None or spec == "" or spec == "flat":
+        return FlatProfile()
+    if isinstance(spec, str):
+        text = spec.strip()
+        if ":" in text and not Path(text).is_file():
+            kind, _, rest = text.partition(":")
+            fields = {}
+            for item in filter(None, (p.strip() for p in rest.split(","))):
+                key, eq, val = item.partition("=")
+                if not eq:
+                    raise RoadError(f"road spec {spec!r}: field {item!r} is not key=value")
+                try:
+                    fields[key.strip()] = float(val)
+                except ValueError:
+                    raise RoadError(f"road spec {spec!r}: {key.strip()} = {val!r} is not a number") from None
+            return profile_from_spec({"type": kind.strip(), **fields})
+        if text.lower().endswith(".csv") or Path(text).is_file():
+            return TabulatedProfile.from_csv(text)
+        raise RoadError(f"unknown road spec {spec!r}: use 'flat', 'TYPE:key=value,...' or a CSV path")
+    if not isinstance(spec, dict):
+        raise RoadError(f"road spec must be a table or a string, got {spec!r}")
+    spec = dict(spec)
+    kind = spec.pop("type", None)
+    builders = {
+        "flat": (FlatProfile, []),
+        "rectangular_cleat": (RectangularCleat, ["height", "width", "position"]),
+        "trapezoidal_cleat": (TrapezoidalCleat, ["height", "top_width", "ramp_length", "position"]),
+        "half_round_cleat": (HalfRoundCleat, ["radius", "centre"]),
+        "step": (Step, ["height", "position"]),
+        "pothole": (Pothole, ["depth", "length", "position"]),
+    }
+    if kind == "csv":
+        if set(spec) != {"path"}:
+            raise RoadError(f"road type 'csv' takes exactly 'path', got {sorted(spec)}")
+        return TabulatedProfile.from_csv(spec["path"])
+    if kind not in builders:
+        raise RoadError(f"unknown road type {kind!r}; known: {sorted(builders) + ['csv']}")
+    cls, fields = builders[kind]
+    if set(spec) != set(fields):
+        raise RoadError(f"road type {kind!r} needs fields {fields}, got {sorted(spec)}")
+    args = [spec[f] for f in fields]
+    return cls(*args)
