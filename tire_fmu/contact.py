@@ -77,6 +77,8 @@ class ContactResult:
         contact_length: footprint length [m], edges interpolated where the tread gap closes.
         ring: ring displacements (u, v, beta) at the contact nodes, shape (Nc, 3).
         newton_iterations: total Newton iterations used.
+        complementarity_gap: largest penetration [m] of a node left out of contact (0 unless the
+            active set had to be settled by taking the common part of a cycling pair of sets).
     """
 
     nodes: np.ndarray
@@ -95,6 +97,7 @@ class ContactResult:
     generalised_forces: np.ndarray
     node_length: float
     width: float
+    complementarity_gap: float = 0.0
     _solver: "ContactSolver | None" = field(default=None, repr=False)
 
     @property
@@ -200,6 +203,11 @@ class ContactSolver:
         return q, us, vs, Fn, Ft, ce, se, D
 
     # ---- solve ----------------------------------------------------------------------------------------
+    def footprint_half_width(self, R_l: float, z_max: float = 0.0) -> float:
+        """Half-width [m] of the road window that can touch the tire at loaded radius R_l (0 if clear)."""
+        m = len(self._band(R_l, z_max)) // 2
+        return (m + 1) * self.R_e * self.dphi if m else 0.0
+
     def _band(self, R_l: float, z_max: float) -> np.ndarray:
         """Nodes that can possibly touch the road, ordered from the leading edge (phi < 0) to the rear."""
         r_out = self.R + self.params.h0 + max(float(self.tread_offset.max()), 0.0) + 0.02
@@ -266,7 +274,8 @@ class ContactSolver:
             self._warm = None
             return self._empty()
         total_newton = 0
-        seen: set[bytes] = set()
+        seen = {active.tobytes()}
+        accept_next = False
         q_act = None
         for _outer in range(ACTIVE_SET_MAX_ITER):
             a = all_b[active]
@@ -297,21 +306,32 @@ class ContactSolver:
             cols = rows
             y_band = (T_bb[:, cols] @ q.reshape(-1)).reshape(nb, 3)
             _, us_b, _, _, _, _, _ = self._forces(band, y_band, R_l, z_band, False)
-            new_active = us_b < h_t
-            new_active[a] = Fn < 0.0          # keep compressed nodes, release tensile ones
-            if np.array_equal(new_active, active):
+            # hysteresis (1e-10 m of gap, 1e-6 N of tension) so that a node exactly at the edge does not
+            # flip forever; both are far below any output resolution
+            gap = us_b - h_t
+            new_active = active.copy()
+            new_active[~active] = gap[~active] < -1e-10
+            new_active[a] = Fn < 1e-6
+            if np.array_equal(new_active, active) or accept_next:
                 break
             key = new_active.tobytes()
             if key in seen:
-                # cycling between two sets: release only the most tensile node / add the deepest one
+                # The set cycles: a node at the edge is tensile when in contact and penetrates when free
+                # (its own shear force couples into its normal force, so the complementarity problem is not
+                # monotone there).  Take the common part of the two sets, solve once more and accept it; the
+                # residual violation is reported in ContactResult.complementarity_gap.
+                new_active = new_active & active
+                accept_next = True
+            seen.add(key)
+            if _outer >= 4 and not accept_next:
+                # slow down: change one node per iteration (release the most tensile, else add the deepest)
                 new_active = active.copy()
-                tens = np.where(Fn >= 0.0)[0]
+                tens = np.where(Fn >= 1e-6)[0]
                 if len(tens):
                     new_active[a[tens[np.argmax(Fn[tens])]]] = False
                 else:
-                    gap = np.where(active, np.inf, us_b - h_t)
-                    new_active[int(np.argmin(gap))] = True
-            seen.add(key)
+                    g = np.where(active, np.inf, gap)
+                    new_active[int(np.argmin(g))] = True
             if not new_active.any():
                 self._warm = None
                 return self._empty()
@@ -319,7 +339,12 @@ class ContactSolver:
         else:
             raise ContactError(f"contact set did not settle in {ACTIVE_SET_MAX_ITER} iterations (R_l = {R_l:.6f} m)")
         self._warm = (band, y_band)
-        return self._result(band, a, ya, q, Fn, Ft, ce, se, us_b - h_t, total_newton)
+        inactive = np.ones(nb, dtype=bool)
+        inactive[a] = False
+        violation = max(float(np.max(-gap[inactive], initial=0.0)), 0.0)
+        result = self._result(band, a, ya, q, Fn, Ft, ce, se, gap, total_newton)
+        result.complementarity_gap = violation
+        return result
 
     def _empty(self) -> ContactResult:
         e = np.empty(0)

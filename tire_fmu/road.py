@@ -62,6 +62,28 @@ class Profile:
         """Largest height of the profile [m] (used to bound the contact search)."""
         return 0.0
 
+    def mean_height(self, s0: np.ndarray, s1: np.ndarray) -> np.ndarray:
+        """Mean height over [s0, s1] (elementwise, s1 > s0); default: 8-point Gauss-Legendre."""
+        s0 = np.asarray(s0, dtype=float)
+        s1 = np.asarray(s1, dtype=float)
+        xg, wg = _GAUSS8
+        mid = 0.5 * (s0 + s1)
+        half = 0.5 * (s1 - s0)
+        pts = mid[..., None] + half[..., None] * xg
+        return 0.5 * (self.height(pts) * wg).sum(-1)
+
+    def constant_on(self, s0: float, s1: float) -> float | None:
+        """The profile's height if it is constant on [s0, s1], else None."""
+        e0, e1 = self.extent()
+        if s1 < e0:
+            return 0.0
+        if s0 > e1:
+            return float(self.height(np.array([s0]))[0]) if math.isfinite(e1) else None
+        return None
+
+
+_GAUSS8 = np.polynomial.legendre.leggauss(8)
+
 
 class FlatProfile(Profile):
     """No obstacle."""
@@ -95,6 +117,12 @@ class RectangularCleat(Profile):
 
     def max_height(self):
         return max(self.height_m, 0.0)
+
+    def mean_height(self, s0, s1):
+        s0 = np.asarray(s0, dtype=float)
+        s1 = np.asarray(s1, dtype=float)
+        overlap = np.clip(np.minimum(s1, self.position + self.width) - np.maximum(s0, self.position), 0.0, None)
+        return self.height_m * overlap / (s1 - s0)
 
 
 @dataclass
@@ -164,6 +192,18 @@ class Step(Profile):
     def extent(self):
         return (self.position, math.inf)
 
+    def mean_height(self, s0, s1):
+        s0 = np.asarray(s0, dtype=float)
+        s1 = np.asarray(s1, dtype=float)
+        return self.height_m * np.clip((s1 - self.position) / (s1 - s0), 0.0, 1.0)
+
+    def constant_on(self, s0, s1):
+        if s1 < self.position:
+            return 0.0
+        if s0 >= self.position:
+            return self.height_m
+        return None
+
     def max_height(self):
         return max(self.height_m, 0.0)
 
@@ -187,6 +227,12 @@ class Pothole(Profile):
 
     def extent(self):
         return (self.position, self.position + self.length)
+
+    def mean_height(self, s0, s1):
+        s0 = np.asarray(s0, dtype=float)
+        s1 = np.asarray(s1, dtype=float)
+        overlap = np.clip(np.minimum(s1, self.position + self.length) - np.maximum(s0, self.position), 0.0, None)
+        return -self.depth * overlap / (s1 - s0)
 
 
 class TabulatedProfile(Profile):
@@ -247,6 +293,15 @@ class TabulatedProfile(Profile):
     def max_height(self):
         return float(max(self.z.max(), 0.0))
 
+    def constant_on(self, s0, s1):
+        if s1 <= self.s[0]:
+            return float(self.z[0])
+        if s0 >= self.s[-1]:
+            return float(self.z[-1])
+        i0, i1 = np.searchsorted(self.s, [s0, s1])
+        window = self.z[max(i0 - 1, 0):min(i1 + 1, len(self.z))]
+        return float(window[0]) if np.all(window == window[0]) else None
+
 
 class CompositeProfile(Profile):
     """Sum of several profiles."""
@@ -269,6 +324,21 @@ class CompositeProfile(Profile):
 
     def max_height(self):
         return float(sum(p.max_height() for p in self.parts))
+
+    def mean_height(self, s0, s1):
+        out = 0.0
+        for p in self.parts:
+            out = out + p.mean_height(s0, s1)
+        return out
+
+    def constant_on(self, s0, s1):
+        total = 0.0
+        for p in self.parts:
+            c = p.constant_on(s0, s1)
+            if c is None:
+                return None
+            total += c
+        return total
 
 
 class Road:
@@ -304,6 +374,21 @@ class Road:
         else:
             arc = x
         return self.base(x) + self.profile.height(s_axle + arc)
+
+    def segment_height(self, s_centre: float, x: np.ndarray, length: float) -> np.ndarray:
+        """Mean road height over tread segments of ``length`` [m] centred at forward offsets ``x`` [m].
+
+        Each contact node stands for a tread element of one node spacing; averaging the profile over it
+        turns a sharp cleat edge into a force that grows continuously as a node rolls onto it, instead of a
+        jump when the node's centre crosses the edge.
+        """
+        x = np.asarray(x, dtype=float)
+        if self.drum_radius:
+            arc0 = self.drum_radius * np.arcsin(np.clip((x - 0.5 * length) / self.drum_radius, -1.0, 1.0))
+            arc1 = self.drum_radius * np.arcsin(np.clip((x + 0.5 * length) / self.drum_radius, -1.0, 1.0))
+        else:
+            arc0, arc1 = x - 0.5 * length, x + 0.5 * length
+        return self.base(x) + self.profile.mean_height(s_centre + arc0, s_centre + arc1)
 
     def max_height(self) -> float:
         """Upper bound of the road height [m]."""
