@@ -73,7 +73,8 @@ class ContactResult:
         p_sigma, p_tau: nodal contact forces in the road frame, Eq. (3.101) [N], thesis signs.
         Fz: vertical force -sum(p_sigma) [N] (Eq. 3.103), > 0 when the tire carries load.
         Fx_nominal: nominal longitudinal force [N] (Eq. 3.104, converted to x forward).
-        My: rolling moment about the axle [N.m], Eq. (3.109), positive about +y (TYDEX: y to the left).
+        My: rolling moment about the axle [N.m], Eq. (3.109), about +y (y to the left): < 0 opposes
+            forward rolling.
         contact_length: footprint length [m], edges interpolated where the tread gap closes.
         ring: ring displacements (u, v, beta) at the contact nodes, shape (Nc, 3).
         newton_iterations: total Newton iterations used.
@@ -361,10 +362,11 @@ class ContactSolver:
         phi = self.phi[nodes]
         Fz = -float(p_sigma.sum())                               # Eq. (3.103), upward on the tire
         Fx = -float(p_tau.sum())                                 # Eq. (3.104), thesis x is backwards
-        # Eq. (3.109): M_by = sum sigma_i R_e sin(phi_i), thesis frame (z down, phi towards +x) -- a moment
-        # about the thesis's y axis; converted here to the package's +y (left): forces up (-p_sigma) in
-        # front (x_fwd > 0) give a negative moment about +y, as the sum below does.
-        My = float(np.sum(p_sigma * self.R_e * np.sin(phi)))
+        # Eq. (3.109): M_by = sum sigma_i R_e sin(phi_i) in the thesis frame (z down, phi towards +x, i.e.
+        # backwards).  In the package frame (x forward, y left, z up) an upward nodal force -p_sigma at
+        # x = -R_e sin(phi) ahead of the axle has the moment -x (-p_sigma) about +y, hence the minus sign:
+        # pressure shifted forward gives My < 0, a moment opposing forward rolling.
+        My = -float(np.sum(p_sigma * self.R_e * np.sin(phi)))
         # contact length with edges interpolated where the tread gap (u_s - h_t) crosses zero
         x_fwd = -self.R_e * self.phi[band]
         lo, hi = int(a.min()), int(a.max())

@@ -185,15 +185,22 @@ class _Contact:
 class _FlatTable:
     """Lazily built table of the exact flat-road contact solution versus loaded radius."""
 
-    def __init__(self, solver: ContactSolver, spacing: float = TABLE_SPACING):
+    def __init__(self, solver: ContactSolver, road: Road, spacing: float = TABLE_SPACING):
         self.solver = solver
         self.h = spacing
         self.points: dict[int, tuple[float, float, float, float, int]] = {}
+        # the base surface (flat, or the drum's curvature, centred under the belt) without obstacles
+        seg = solver.R_e * solver.dphi
+        if road.drum_radius:
+            base = Road(None, road.drum_radius)
+            self.road_fn = lambda x: base.segment_height(0.0, x, seg)  # noqa: E731
+        else:
+            self.road_fn = None
 
     def _point(self, i: int):
         p = self.points.get(i)
         if p is None:
-            r = self.solver.solve(i * self.h)
+            r = self.solver.solve(i * self.h, self.road_fn)
             p = (r.Fz, r.Fx_nominal, r.My, r.contact_length, r.n_contact)
             self.points[i] = p
         return p
@@ -300,7 +307,7 @@ class CoupledTireModel:
             compliance = RingCompliance(self.params, omega, self.dk1)
             full = ContactSolver(self.params, omega, self.R_e, compliance=compliance)
             flat = ContactSolver(self.params, omega, self.R_e, compliance=compliance)
-            entry = (full, _FlatTable(flat))
+            entry = (full, _FlatTable(flat, self.road))
             self._solvers[vq] = entry
         return entry
 
@@ -348,7 +355,7 @@ class CoupledTireModel:
     def _flat(self, solver, table, R_l) -> _Contact:
         if self.config.contact_table:
             return table(R_l)
-        r = solver.solve(R_l)
+        r = solver.solve(R_l, table.road_fn)
         K = table(R_l).K if r.n_contact else 0.0
         return _Contact(r.Fz, r.Fx_nominal, r.My, r.contact_length, K, r.n_contact)
 

@@ -101,7 +101,7 @@ PARAMETER_SPECS: dict[str, ParameterSpec] = {
         _spec("c_btheta", "N.m.s/rad", "Torsional sidewall damping", "rigid_ring", 0.0, 1e6),
         # discretisation
         _spec("n_nodes", "1", "Number of nodes of the discretised flexible ring", "discretisation", 24, 4096, True),
-        _spec("n_modes", "1", "Number of ring modes kept in the modal compliance", "discretisation", 2, 1000, True),
+        _spec("n_modes", "1", "Number of ring modes kept in the modal compliance", "discretisation", 1, 1000, True),
     ]
 }
 

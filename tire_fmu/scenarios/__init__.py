@@ -1,0 +1,102 @@
+"""Scenario files (TOML, in ``scenarios/``) -> runs -> CSV, PNG and a JSON summary.
+
+A scenario file has a top-level ``kind`` that selects its runner, a ``name`` (default: the file stem) and
+the runner's own tables.  Runners take ``(spec, out_dir, name, backend)`` and return a JSON-serialisable
+summary; :func:`run_scenario` writes it to ``out_dir/<name>.json``.
+"""
+
+from __future__ import annotations
+
+import importlib
+import json
+import math
+import sys
+import time
+from pathlib import Path
+
+if sys.version_info >= (3, 11):
+    import tomllib
+else:  # pragma: no cover
+    import tomli as tomllib
+
+#: kind -> "module:function"
+RUNNERS = {
+    "radial_stiffness": "tire_fmu.scenarios.radial_stiffness:run",
+    "cleat_drum": "tire_fmu.scenarios.cleat:run",
+    "lsu": "tire_fmu.scenarios.lsu:run",
+    "ring3d_response": "tire_fmu.ring3d.scenario:run_response",
+    "ring3d_uq": "tire_fmu.ring3d.scenario:run_uq",
+    "quarter_car": "tire_fmu.cosim:run_quarter_car",
+}
+
+REPO_SCENARIOS = Path(__file__).resolve().parents[2] / "scenarios"
+DEFAULT_SCENARIO = "cleat_0p4LI_30kmh.toml"
+
+
+class ScenarioError(ValueError):
+    """A scenario file is missing, malformed or of an unknown kind."""
+
+
+def resolve_path(path: str | Path | None) -> Path:
+    """Find a scenario file: the path as given, else in the repository's ``scenarios/`` folder."""
+    if path is None:
+        path = DEFAULT_SCENARIO
+    p = Path(path)
+    if p.is_file():
+        return p
+    for cand in (REPO_SCENARIOS / p, REPO_SCENARIOS / p.name, REPO_SCENARIOS / f"{p.name}.toml"):
+        if cand.is_file():
+            return cand
+    raise ScenarioError(f"scenario file {str(path)!r} not found (looked in . and {REPO_SCENARIOS})")
+
+
+def load_scenario(path: str | Path) -> dict:
+    """Read a scenario TOML file and check its kind."""
+    p = resolve_path(path)
+    try:
+        spec = tomllib.loads(p.read_text())
+    except tomllib.TOMLDecodeError as exc:
+        raise ScenarioError(f"{p}: not valid TOML: {exc}") from exc
+    kind = spec.get("kind")
+    if kind not in RUNNERS:
+        raise ScenarioError(f"{p}: unknown scenario kind {kind!r}; known: {sorted(RUNNERS)}")
+    spec.setdefault("name", p.stem)
+    spec["_path"] = str(p)
+    return spec
+
+
+def _jsonable(obj):
+    if isinstance(obj, dict):
+        return {str(k): _jsonable(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_jsonable(v) for v in obj]
+    if hasattr(obj, "tolist"):
+        return _jsonable(obj.tolist())
+    if isinstance(obj, float) and not math.isfinite(obj):
+        return None
+    return obj
+
+
+def run_scenario(path: str | Path, out_dir: str | Path = "results", backend: str = "fmu") -> dict:
+    """Run a scenario file and write ``<name>.csv``, ``<name>.png`` and ``<name>.json`` to ``out_dir``.
+
+    Args:
+        path: scenario TOML file (or a name in the repository's ``scenarios/`` folder).
+        out_dir: output folder (created).
+        backend: "fmu" (the built FMU driven by fmpy) or "python" (the plain model).
+
+    Returns:
+        The JSON summary (also written to disk).
+    """
+    spec = load_scenario(path)
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    mod_name, func_name = RUNNERS[spec["kind"]].split(":")
+    func = getattr(importlib.import_module(mod_name), func_name)
+    t0 = time.perf_counter()
+    summary = func(spec, out, spec["name"], backend=backend)
+    summary = {"scenario": spec["name"], "kind": spec["kind"], "backend": backend, **summary}
+    summary.setdefault("wall_s", time.perf_counter() - t0)
+    summary = _jsonable(summary)
+    (out / f"{spec['name']}.json").write_text(json.dumps(summary, indent=2))
+    return summary
