@@ -309,9 +309,13 @@ class TireRing(Fmi2Slave):
                 self._values[name] = 0.0
             if log_failure:
                 self._error(message)
+            else:  # initial unknowns read in initialisation mode: report without logging (not final yet)
+                self._values["error_message"] = message
             return False
         self._needs_initialise = False
         self._model_error = ""
+        if self._mode == "initialization":
+            self._values["error_message"] = ""  # in initialisation mode it describes the current equilibrium
         return True
 
     def _check_inputs(self) -> str:

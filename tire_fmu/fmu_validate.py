@@ -499,7 +499,7 @@ def measure_memory(fmu_path: Path, model: str, n_steps: int = 100_000, dt: float
 
 
 # ---- driver ----------------------------------------------------------------------------------------------------
-def validate(fmu_path: str | Path, memory_steps: int = 0, memory_bound: int = 8 * 2 ** 20,
+def validate(fmu_path: str | Path, memory_steps: int = 0, memory_bound: int = 4 * 2 ** 20,
              progress: Callable[[CheckResult], None] | None = None) -> list[CheckResult]:
     """Run every compliance check on an FMU and return the results (see module docstring).
 
@@ -558,7 +558,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="FMU to validate (default: build TireRing.fmu from the current sources, cached)")
     parser.add_argument("--memory-steps", type=int, default=0,
                         help="also run N communication steps and check RSS growth (e.g. 100000)")
-    parser.add_argument("--memory-bound-mib", type=float, default=8.0, help="allowed RSS growth [MiB]")
+    parser.add_argument("--memory-bound-mib", type=float, default=4.0, help="allowed RSS growth after warm-up [MiB] (default 4)")
 
 
 def run_cli(args: argparse.Namespace) -> int:

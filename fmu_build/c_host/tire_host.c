@@ -1,0 +1,170 @@
+/*
+ * Minimal FMI 2.0 co-simulation master in C: loads the TireRing FMU (pythonfmu) from an extracted FMU
+ * directory, runs static equilibrium + a few communication steps and prints the tire load Fz.
+ *
+ * pythonfmu's binary embeds CPython but does not link libpython: the host must make libpython's symbols
+ * global *before* loading the FMU binary, here by dlopen(libpython, RTLD_NOW | RTLD_GLOBAL) (equivalently:
+ * LD_PRELOAD=libpython3.X.so). PYTHONHOME / PYTHONPATH must point at a Python environment that has numpy
+ * and scipy (the FMU carries tire_fmu itself in resources/).
+ *
+ * Build: gcc -std=c99 -O2 -I<fmpy>/c-code tire_host.c -o tire_host -ldl
+ * Usage: tire_host FMU_DIR [LIBPYTHON] [N_STEPS] [DT]
+ * Exit status: 0 if every call returned fmi2OK, Fz is finite and > 0, and a NaN input was discarded.
+ */
+#define _POSIX_C_SOURCE 200809L
+#include <dlfcn.h>
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "fmi2Functions.h"
+
+static char *read_file(const char *path) {
+    FILE *f = fopen(path, "rb");
+    if (!f) return NULL;
+    fseek(f, 0, SEEK_END);
+    long n = ftell(f);
+    fseek(f, 0, SEEK_SET);
+    char *buf = malloc((size_t)n + 1);
+    if (buf && fread(buf, 1, (size_t)n, f) != (size_t)n) { free(buf); buf = NULL; }
+    if (buf) buf[n] = '\0';
+    fclose(f);
+    return buf;
+}
+
+/* Copy the value of attribute `attr` of the first element starting at or after `from` into out. */
+static int attribute(const char *from, const char *attr, char *out, size_t size) {
+    char key[64];
+    snprintf(key, sizeof key, " %s=\"", attr);
+    const char *end_tag = strchr(from, '>');
+    const char *p = strstr(from, key);
+    if (!p || (end_tag && p > end_tag)) return 0;
+    p += strlen(key);
+    const char *q = strchr(p, '"');
+    if (!q || (size_t)(q - p) >= size) return 0;
+    memcpy(out, p, (size_t)(q - p));
+    out[q - p] = '\0';
+    return 1;
+}
+
+/* Value reference of the ScalarVariable called `name` (tiny scan of modelDescription.xml, no XML lib). */
+static long value_reference(const char *xml, const char *name) {
+    char key[128];
+    snprintf(key, sizeof key, "<ScalarVariable name=\"%s\"", name);
+    const char *p = strstr(xml, key);
+    char vr[32];
+    if (!p || !attribute(p, "valueReference", vr, sizeof vr)) return -1;
+    return strtol(vr, NULL, 10);
+}
+
+static void logger(fmi2ComponentEnvironment env, fmi2String instance, fmi2Status status, fmi2String category,
+                   fmi2String message, ...) {
+    (void)env;
+    char text[2048];
+    va_list args;
+    va_start(args, message);
+    vsnprintf(text, sizeof text, message, args);
+    va_end(args);
+    printf("[%s] status %d %s: %s\n", instance, (int)status, category ? category : "", text);
+}
+
+#define LOAD(name)                                                                  \
+    name##TYPE *name = (name##TYPE *)dlsym(lib, #name);                             \
+    if (!name) { fprintf(stderr, "missing symbol %s\n", #name); return 3; }
+
+#define CHECK(call)                                                                 \
+    do {                                                                            \
+        fmi2Status s_ = (call);                                                     \
+        if (s_ != fmi2OK) { fprintf(stderr, "%s returned %d\n", #call, (int)s_); return 4; } \
+    } while (0)
+
+int main(int argc, char **argv) {
+    if (argc < 2) {
+        fprintf(stderr, "usage: %s FMU_DIR [LIBPYTHON] [N_STEPS] [DT]\n", argv[0]);
+        return 2;
+    }
+    const char *dir = argv[1];
+    const char *libpython = argc > 2 && argv[2][0] ? argv[2] : getenv("TIRE_HOST_LIBPYTHON");
+    int n_steps = argc > 3 ? atoi(argv[3]) : 50;
+    double dt = argc > 4 ? atof(argv[4]) : 1e-3;
+
+    if (libpython) { /* make the Python C API visible to the FMU binary */
+        if (!dlopen(libpython, RTLD_NOW | RTLD_GLOBAL)) {
+            fprintf(stderr, "cannot load %s: %s\n", libpython, dlerror());
+            return 3;
+        }
+    }
+
+    char path[4096];
+    snprintf(path, sizeof path, "%s/modelDescription.xml", dir);
+    char *xml = read_file(path);
+    if (!xml) { fprintf(stderr, "cannot read %s\n", path); return 3; }
+    char guid[128], model_id[128];
+    const char *root = strstr(xml, "<fmiModelDescription");
+    const char *cs = strstr(xml, "<CoSimulation");
+    if (!root || !cs || !attribute(root, "guid", guid, sizeof guid) ||
+        !attribute(cs, "modelIdentifier", model_id, sizeof model_id)) {
+        fprintf(stderr, "cannot parse guid/modelIdentifier\n");
+        return 3;
+    }
+    long vr_fz = value_reference(xml, "Fz"), vr_axle_z = value_reference(xml, "axle_z");
+    long vr_speed = value_reference(xml, "speed"), vr_n_nodes = value_reference(xml, "n_nodes");
+    long vr_n_modes = value_reference(xml, "n_modes");
+    if (vr_fz < 0 || vr_axle_z < 0 || vr_speed < 0 || vr_n_nodes < 0 || vr_n_modes < 0) {
+        fprintf(stderr, "variables Fz/axle_z/speed/n_nodes/n_modes not found\n");
+        return 3;
+    }
+
+    snprintf(path, sizeof path, "%s/binaries/linux64/%s.so", dir, model_id);
+    void *lib = dlopen(path, RTLD_NOW | RTLD_LOCAL);
+    if (!lib) { fprintf(stderr, "cannot load %s: %s\n", path, dlerror()); return 3; }
+    LOAD(fmi2Instantiate) LOAD(fmi2SetupExperiment) LOAD(fmi2EnterInitializationMode)
+    LOAD(fmi2ExitInitializationMode) LOAD(fmi2SetReal) LOAD(fmi2SetInteger) LOAD(fmi2GetReal)
+    LOAD(fmi2DoStep) LOAD(fmi2Terminate) LOAD(fmi2FreeInstance)
+
+    fmi2CallbackFunctions callbacks = {logger, calloc, free, NULL, NULL};
+    char resources[4200];
+    snprintf(resources, sizeof resources, "file://%s/resources", dir);
+    fmi2Component c = fmi2Instantiate("tire", fmi2CoSimulation, guid, resources, &callbacks, fmi2False, fmi2True);
+    if (!c) { fprintf(stderr, "fmi2Instantiate failed\n"); return 4; }
+
+    fmi2ValueReference vr_int[2] = {(fmi2ValueReference)vr_n_nodes, (fmi2ValueReference)vr_n_modes};
+    fmi2Integer mesh[2] = {120, 20}; /* a small mesh: this is a loading test, not a physics run */
+    CHECK(fmi2SetInteger(c, vr_int, 2, mesh));
+    CHECK(fmi2SetupExperiment(c, fmi2False, 0.0, 0.0, fmi2False, 0.0));
+    CHECK(fmi2EnterInitializationMode(c));
+    fmi2ValueReference vr_in[2] = {(fmi2ValueReference)vr_axle_z, (fmi2ValueReference)vr_speed};
+    fmi2Real in[2] = {0.31, 30.0 / 3.6};
+    CHECK(fmi2SetReal(c, vr_in, 2, in));
+    CHECK(fmi2ExitInitializationMode(c));
+
+    fmi2ValueReference vr_out = (fmi2ValueReference)vr_fz;
+    fmi2Real fz = 0.0;
+    CHECK(fmi2GetReal(c, &vr_out, 1, &fz));
+    printf("t = %.6f s  Fz = %.6f N (static equilibrium)\n", 0.0, fz);
+    double t = 0.0;
+    for (int k = 0; k < n_steps; k++) {
+        CHECK(fmi2SetReal(c, vr_in, 2, in));
+        CHECK(fmi2DoStep(c, t, dt, fmi2True));
+        t += dt;
+    }
+    CHECK(fmi2GetReal(c, &vr_out, 1, &fz));
+    printf("t = %.6f s  Fz = %.6f N\n", t, fz);
+
+    /* A NaN input must be rejected with fmi2Discard (never fmi2Fatal), leaving the outputs finite. */
+    fmi2Real bad[2] = {NAN, 30.0 / 3.6};
+    CHECK(fmi2SetReal(c, vr_in, 2, bad));
+    fmi2Status s = fmi2DoStep(c, t, dt, fmi2True);
+    fmi2Real fz_after = NAN;
+    CHECK(fmi2GetReal(c, &vr_out, 1, &fz_after));
+    printf("NaN axle_z: fmi2DoStep status %d (2 = fmi2Discard), Fz still %.6f N\n", (int)s, fz_after);
+
+    CHECK(fmi2Terminate(c));
+    fmi2FreeInstance(c);
+    free(xml);
+    int ok = isfinite(fz) && fz > 0.0 && s == fmi2Discard && fz_after == fz;
+    printf("%s\n", ok ? "C host: OK" : "C host: FAILED");
+    return ok ? 0 : 1;
+}

@@ -1,0 +1,47 @@
+"""A plain C master loads TireRing.fmu (dlopen, libpython preloaded) and runs it through the FMI 2.0 C API."""
+
+from __future__ import annotations
+
+import os
+import shutil
+import subprocess
+import sys
+import sysconfig
+import zipfile
+from pathlib import Path
+
+import pytest
+
+import fmpy
+
+HOST_SRC = Path(__file__).resolve().parents[2] / "fmu_build" / "c_host" / "tire_host.c"
+
+
+def libpython() -> str:
+    name = sysconfig.get_config_var("INSTSONAME") or sysconfig.get_config_var("LDLIBRARY")
+    path = Path(sysconfig.get_config_var("LIBDIR")) / name
+    if not path.is_file():
+        pytest.skip(f"no shared libpython at {path} (Python built without --enable-shared)")
+    return str(path)
+
+
+@pytest.mark.skipif(shutil.which("gcc") is None, reason="gcc not available")
+def test_c_host_runs_tire_fmu(tmp_path, tire_fmu_path):
+    exe = tmp_path / "tire_host"
+    include = Path(fmpy.__file__).parent / "c-code"  # the FMI 2.0 headers shipped with fmpy
+    subprocess.run(["gcc", "-std=c99", "-O2", "-Wall", "-Werror", f"-I{include}", str(HOST_SRC), "-o", str(exe),
+                    "-ldl", "-lm"], check=True, capture_output=True, text=True)
+    fmu_dir = tmp_path / "TireRing"
+    with zipfile.ZipFile(tire_fmu_path) as zf:
+        zf.extractall(fmu_dir)
+    env = dict(os.environ)
+    env["PYTHONHOME"] = sys.base_prefix  # the interpreter's installation ...
+    env["PYTHONPATH"] = sysconfig.get_paths()["purelib"]  # ... and the environment with numpy/scipy
+    proc = subprocess.run([str(exe), str(fmu_dir), libpython(), "20", "1e-3"], env=env, capture_output=True,
+                          text=True, timeout=120)
+    print(proc.stdout, proc.stderr)
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    assert "C host: OK" in proc.stdout
+    fz = float(proc.stdout.split("Fz = ")[2].split()[0])
+    assert 1000.0 < fz < 20000.0
+    assert "status 2 (2 = fmi2Discard)" in proc.stdout and "'axle_z' = nan" in proc.stdout
