@@ -14,3 +14,18 @@ Sub-modules (one job each):
 """
 
 __version__ = "0.1.0"
+
+# The model's linear algebra is small (contact blocks of at most a few hundred unknowns, 9x9 integrator
+# systems), where BLAS threads only add synchronisation; on a loaded 2-core machine multi-threaded OpenBLAS
+# made a 60x60 solve 100x slower (3 ms instead of 30 us).  Pin BLAS to one thread for the process unless
+# the user asked otherwise; parallel work in this project uses processes.
+import os as _os
+
+if "OPENBLAS_NUM_THREADS" not in _os.environ and "OMP_NUM_THREADS" not in _os.environ:
+    try:
+        import numpy as _np  # noqa: F401  (load BLAS first so that threadpoolctl can find it)
+        from threadpoolctl import threadpool_limits as _limits
+
+        _BLAS_LIMIT = _limits(1, user_api="blas")
+    except Exception:  # pragma: no cover - threadpoolctl missing or no BLAS found
+        pass

@@ -81,7 +81,7 @@ def make_backend(name: str, settings: Mapping[str, object]):
     if name == "python":
         return PythonBackend(settings)
     if name == "fmu":
-        from .fmu_backend import FmuBackend
+        from .harness import FmuBackend
         return FmuBackend(settings)
     raise ValueError(f"unknown backend {name!r}: use 'fmu' or 'python'")
 

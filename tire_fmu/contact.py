@@ -27,7 +27,8 @@ and each further iterate re-linearises the exact conditions about the current U,
 quadratically where plain substitution converges linearly.  H is derived analytically from (3.96)-(3.100)
 (the printed coefficients (B.165)-(B.170) contain evident typos, e.g. terms R_e phi^2 cos(phi) that are not
 the derivative of any term of (3.96)); ``tests/test_contact.py`` checks our H against finite differences.
-Convergence: max |dU| < 1e-12 (m or rad) -- about 1e-9 N of contact force.
+Convergence: Newton stops after a step max |dU| < 1e-9 (m or rad); with quadratic convergence the
+remaining error is of the order of that step squared (< 1e-15), far below 1e-9 N of contact force.
 
 The set of nodes in contact is found by an active-set loop: nodes whose undeformed tread penetrates the
 road start active; after each converged Newton solve, nodes with a tensile normal force leave and nodes
@@ -50,6 +51,7 @@ RoadHeightFn = Callable[[np.ndarray], np.ndarray]
 """Road height [m] (up positive) at forward offsets x [m] from the axle."""
 
 NEWTON_TOL = 1e-12
+NEWTON_ACCEPT = 1e-9
 NEWTON_MAX_ITER = 40
 ACTIVE_SET_MAX_ITER = 60
 
@@ -152,6 +154,7 @@ class ContactSolver:
         self.tread_offset = np.zeros(N)                               # lambda_R per node, Eq. (4.119)
         self._warm: tuple[np.ndarray, np.ndarray] | None = None       # (band nodes, band displacements)
         self._band_cache: dict[tuple[int, ...], np.ndarray] = {}
+        self._block_cache: dict[int, np.ndarray] = {}
 
     # ---- configuration --------------------------------------------------------------------------------
     def set_tread_offset(self, offset: np.ndarray) -> None:
@@ -251,7 +254,11 @@ class ContactSolver:
         z_band = np.zeros(len(band)) if road_height is None else np.asarray(road_height(x_fwd), dtype=float)
         if not np.all(np.isfinite(z_band)):
             raise ContactError("road height is not finite under the footprint")
-        T_bb = self.compliance.block(band, band)
+        T_bb = self._block_cache.get(nb_key := len(band))
+        if T_bb is None:
+            # the band is always centred on node 0, so its compliance block depends on its size only
+            T_bb = self.compliance.block(band, band)
+            self._block_cache[nb_key] = T_bb
         nb = len(band)
         # warm start: previous displacements on the (possibly different) band
         y_band = np.zeros((nb, 3))
@@ -295,7 +302,9 @@ class ContactSolver:
                 step = np.linalg.solve(eye - TD, -r)
                 ya = ya + step.reshape(-1, 3)
                 total_newton += 1
-                if np.max(np.abs(step)) < NEWTON_TOL:
+                # quadratic convergence: after a step below NEWTON_ACCEPT the remaining error is of the
+                # order of its square (< 1e-15 m), so the step is accepted without a verification iterate
+                if np.max(np.abs(step)) < NEWTON_ACCEPT:
                     converged = True
                     break
             if not converged:

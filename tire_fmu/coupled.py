@@ -78,6 +78,7 @@ from .road import Profile, Road, RoadError, TabulatedProfile, profile_from_spec
 GRAVITY_DEFAULT = 0.0
 SPEED_QUANTUM = 0.05        # m/s: the ring compliance is evaluated at the speed rounded to this step
 TABLE_SPACING = 2.5e-5      # m: grid of the flat-road contact table (linear interpolation)
+RUNOUT_TABLE = 7200         # samples per revolution of the tabulated run-out profile
 ROAD_HEIGHT_MODES = ("uniform", "preview")
 CONTACT_MODES = ("flexible", "single_point")
 MAX_ABS_INPUT = {"road_height": 10.0, "axle_x": 1e7, "axle_z": 10.0, "speed": 100.0, "drive_torque": 1e5}
@@ -200,6 +201,9 @@ class _FlatTable:
     def _point(self, i: int):
         p = self.points.get(i)
         if p is None:
+            # cold start: a table point must not depend on the history of solves (bit-identical results
+            # for the same inputs whatever was computed before)
+            self.solver.reset_warm_start()
             r = self.solver.solve(i * self.h, self.road_fn)
             p = (r.Fz, r.Fx_nominal, r.My, r.contact_length, r.n_contact)
             self.points[i] = p
@@ -284,6 +288,7 @@ class CoupledTireModel:
             from .uniformity import runout_from_spec
             runout = runout_from_spec(self.config.rro_profile)
         self.runout = runout
+        self._runout_table = None
         p = params
         self.R_e = p.R
         k1 = p.k_u + p.k_v
@@ -315,7 +320,13 @@ class CoupledTireModel:
         # the run-out rotates with the belt: material angle theta = phi - psi (thesis frame, material
         # moves towards +phi when rolling forward)
         if self.runout is not None:
-            solver.set_tread_offset(np.asarray(self.runout(np.mod(solver.phi - psi, 2 * np.pi)), dtype=float))
+            if self._runout_table is None:
+                # tabulated once on 7200 points per revolution (linear interpolation error < 1e-4 of the
+                # amplitude up to the 30th harmonic), instead of summing the profile at every step
+                grid = 2 * np.pi * np.arange(RUNOUT_TABLE + 1) / RUNOUT_TABLE
+                self._runout_table = (grid, np.asarray(self.runout(grid), dtype=float))
+            grid, values = self._runout_table
+            solver.set_tread_offset(np.interp(np.mod(solver.phi - psi, 2 * np.pi), grid, values))
 
     def _contact(self, s_axle: float, dx: float, R_belt: float, lift: float, speed: float, psi: float) -> _Contact:
         """Contact forces on the belt with its centre R_belt above the reference, s_axle under the axle."""

@@ -94,6 +94,12 @@ class FlatProfile(Profile):
     def extent(self):
         return (0.0, 0.0)
 
+    def mean_height(self, s0, s1):
+        return np.zeros_like(np.asarray(s0, dtype=float))
+
+    def constant_on(self, s0, s1):
+        return 0.0
+
 
 @dataclass
 class RectangularCleat(Profile):
