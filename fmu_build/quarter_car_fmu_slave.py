@@ -141,8 +141,10 @@ class QuarterCar(Fmi2Slave):
     def _check_parameters(self) -> str:
         for name, (unit, _start, lo, hi, _desc) in PARAMETERS.items():
             value = self._values[name]
-            if not math.isfinite(value) or (lo is not None and value < lo) or (hi is not None and value > hi):
-                return f"parameter {name!r} = {value!r} {unit} is not finite or below its minimum {lo!r} {unit}"
+            if not math.isfinite(value):
+                return f"parameter {name!r} = {value!r} {unit} is not finite"
+            if (lo is not None and value < lo) or (hi is not None and value > hi):
+                return f"parameter {name!r} = {value!r} {unit} is outside [{lo!r}, {hi!r}] {unit}"
         return ""
 
     def _accelerations(self):

@@ -33,7 +33,8 @@ import traceback
 from pythonfmu import DefaultExperiment, Fmi2Causality, Fmi2Initial, Fmi2Slave, Fmi2Variability, Integer, Real, String
 from pythonfmu.enums import Fmi2Status
 
-from tire_fmu.coupled import CONTACT_MODES, ROAD_HEIGHT_MODES, CoupledTireModel, ModelConfig, ModelInputError
+from tire_fmu.coupled import (CONTACT_MODES, MAX_ABS_INPUT, ROAD_HEIGHT_MODES, CoupledTireModel, ModelConfig,
+                              ModelInputError)
 from tire_fmu.parameters import DEFAULT_SET, PARAMETER_SPECS, ParameterError, load_parameter_set
 
 #: Valid communication step sizes [s] (the coupled model's contract).
@@ -43,20 +44,23 @@ MAX_STEP = 1.0
 #: Prefix of serialised FMU states: rejects bytes that were not produced by this slave.
 STATE_MAGIC = b"TireRing-FMUstate-v1\n"
 
-#: Inputs: name -> (unit, start, min, max, description). TYDEX C-axis at the wheel centre: x forward, z up.
+#: Inputs: name -> (unit, start, min, max, description). TYDEX C-axis at the wheel centre: x forward, z up,
+#: y left. Ranges: those the coupled model accepts (MAX_ABS_INPUT; speed >= 0).
+_M = MAX_ABS_INPUT
 INPUTS = {
-    "road_height": ("m", 0.0, None, None,
+    "road_height": ("m", 0.0, -_M["road_height"], _M["road_height"],
                     "Road elevation under the tire [m], up positive: with road_height_mode='uniform' it lifts the "
                     "whole road under the footprint; with 'preview' it is the elevation at preview_distance ahead "
                     "of the axle, buffered over travelled distance"),
-    "axle_x": ("m", 0.0, None, None,
-               "Longitudinal position of the wheel centre along the road [m], forward positive"),
-    "axle_z": ("m", 0.31, None, None,
+    "axle_x": ("m", 0.0, -_M["axle_x"], _M["axle_x"],
+               "Longitudinal position of the wheel centre in the lab frame [m], forward positive (0 on a drum "
+               "rig; the road moves under the axle at d(axle_x)/dt - speed)"),
+    "axle_z": ("m", 0.31, -_M["axle_z"], _M["axle_z"],
                "Height of the wheel centre above the road reference plane [m] (on a drum: above the drum top)"),
-    "speed": ("m/s", 8.33, 0.0, None,
+    "speed": ("m/s", 8.33, 0.0, _M["speed"],
               "Axle speed over the road surface [m/s] (drum surface speed on a rig), >= 0"),
-    "drive_torque": ("N.m", 0.0, None, None,
-                     "Drive torque applied to the rim about the spin axis [N.m], positive driving; 0 = free rolling"),
+    "drive_torque": ("N.m", 0.0, -_M["drive_torque"], _M["drive_torque"],
+                     "Torque on the rim about +y [N.m], > 0 drives forward; 0 = free rolling"),
 }
 
 #: Outputs: name -> (unit, min, max, description). Forces/moment: exerted by the tire on the axle (rim),
@@ -67,7 +71,7 @@ OUTPUTS = {
                             "steady airborne state (transiently non-zero while the belt mass settles)"),
     "My": ("N.m", None, None, "Sidewall torque of the tire on the rim about +y [N.m] (steady driving: "
                               "My = -drive_torque)"),
-    "omega": ("rad/s", None, None, "Spin speed of the rim about -y [rad/s], > 0 rolling forward"),
+    "omega": ("rad/s", None, None, "Spin speed of the rim about +y [rad/s], > 0 rolling forward"),
     "contact_length": ("m", 0.0, None, "Length of the contact patch [m] (0 when airborne)"),
     "loaded_radius": ("m", None, None, "Axle height above the road surface under it [m] (axle_z minus the "
                                        "uniform road_height)"),
@@ -319,12 +323,12 @@ class TireRing(Fmi2Slave):
         return True
 
     def _check_inputs(self) -> str:
-        for name, (unit, _s, lo, _hi, _d) in INPUTS.items():
+        for name, (unit, _s, lo, hi, _d) in INPUTS.items():
             value = self._values[name]
             if not math.isfinite(value):
                 return f"input {name!r} = {value!r} {unit} is not finite"
-            if lo is not None and value < lo:
-                return f"input {name!r} = {value!r} {unit} is below its minimum {lo!r} {unit}"
+            if (lo is not None and value < lo) or (hi is not None and value > hi):
+                return f"input {name!r} = {value!r} {unit} is outside its range [{lo:g}, {hi:g}] {unit}"
         return ""
 
     @staticmethod

@@ -196,7 +196,8 @@ def cosimulate(tire_parameters: Mapping, vehicle: Mapping, speed: float, duratio
 
     Returns:
         ``time`` (n + 1,) [s] and every signal of TIRE_SIGNALS / QC_SIGNALS (n + 1,), sample 0 after
-        initialisation, plus scalars ``axle_z0`` [m] and ``static_load`` [N] (0-d arrays).
+        initialisation, plus scalars ``axle_z0`` [m], ``static_load`` [N] and ``stepping_wall_s`` [s] (wall
+        time of the stepping loop alone) as 0-d arrays.
     """
     from tire_fmu.parameters import DEFAULT_SET, PARAMETER_SPECS, load_parameter_set
 
@@ -223,6 +224,7 @@ def cosimulate(tire_parameters: Mapping, vehicle: Mapping, speed: float, duratio
             rec[k][0] = first[k]
         fz, z = first["Fz"], first["axle_z"]
         road = {"speed": speed, "axle_x": 0.0, "road_height": 0.0, "drive_torque": 0.0}
+        t_loop = time.perf_counter()
         for k in range(n):
             t = k * dt
             if coupling == "jacobi":
@@ -239,12 +241,14 @@ def cosimulate(tire_parameters: Mapping, vehicle: Mapping, speed: float, duratio
                 rec[name][k + 1] = value
             for name, value in q.items():
                 rec[name][k + 1] = value
+        stepping_wall = time.perf_counter() - t_loop
     finally:
         tire.close()
         qc.close()
     rec["time"] = np.arange(n + 1) * dt
     rec["axle_z0"] = np.array(z0)
     rec["static_load"] = np.array(load)
+    rec["stepping_wall_s"] = np.array(stepping_wall)
     return rec
 
 
@@ -375,7 +379,8 @@ def run_quarter_car(spec: dict, out_dir, name, backend: str = "fmu") -> dict:
         backend: "fmu" (default) or "python".
 
     Returns:
-        JSON-serialisable summary: settings, static load check, peaks, decay check, wall time, real-time factor.
+        JSON-serialisable summary: settings, static load check, peaks, decay check, wall time and real-time
+        factor (whole run incl. loading and the static search; and of the stepping loop alone).
     """
     settings = scenario_settings(spec)
     out = Path(out_dir)
@@ -392,6 +397,7 @@ def run_quarter_car(spec: dict, out_dir, name, backend: str = "fmu") -> dict:
         "vehicle": veh, "tire": settings["tire"], "cleat_position_m": settings["cleat_position"],
         **summary,
         "wall_s": wall, "real_time_factor": wall / settings["duration"],
+        "stepping_real_time_factor": float(rec["stepping_wall_s"]) / settings["duration"],
         "csv": str(out / f"{name}.csv"), "png": str(out / f"{name}.png"),
     }
     _write_csv(out / f"{name}.csv", rec)

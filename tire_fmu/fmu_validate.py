@@ -332,6 +332,7 @@ def tire_bad_input_matrix() -> list[BadCase]:
         BadCase("-inf axle_x", "Discard", ("axle_x", "-inf"), step_inputs={"axle_x": -inf}),
         BadCase("NaN drive_torque", "Discard", ("drive_torque", "nan"), step_inputs={"drive_torque": nan}),
         BadCase("negative speed", "Discard", ("speed", "-1.0"), step_inputs={"speed": -1.0}),
+        BadCase("speed above the model's range", "Discard", ("speed", "150.0"), step_inputs={"speed": 150.0}),
         BadCase("airborne (axle 1 m above road)", "OK", init_inputs={"axle_z": 1.0}, step_inputs={"axle_z": 1.0},
                 check=_airborne),
         BadCase("deep penetration (axle 5 cm above road)", "Discard", ("axle_z", "0.05"),

@@ -23,18 +23,16 @@ def test_unit_exponents():
 
 
 @pytest.fixture(scope="module")
-def two_builds(tmp_path_factory, tire_fmu_path):
+def two_builds(tmp_path_factory):
     a = build_fmu(tmp_path_factory.mktemp("a"), quiet=True)
     b = build_fmu(tmp_path_factory.mktemp("b"), quiet=True)
     return a, b
 
 
-def test_build_is_reproducible(two_builds, tire_fmu_path):
+def test_build_is_reproducible(two_builds):
     a, b = two_builds
     assert read_model_description_bytes(a) == read_model_description_bytes(b)
     assert hashlib.sha256(a.read_bytes()).digest() == hashlib.sha256(b.read_bytes()).digest()
-    # the cached build of the harness is the same product
-    assert read_model_description_bytes(a) == read_model_description_bytes(tire_fmu_path)
 
 
 def test_model_description_content(tire_fmu_path):

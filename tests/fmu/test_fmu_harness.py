@@ -65,8 +65,10 @@ def test_bad_signal_shapes(tire_fmu_path):
         run_fmu({"Fz": np.zeros(3)}, 1e-3, SMALL, ["Fz"], fmu=tire_fmu_path)  # an output, not an input
 
 
-def test_ensure_fmu_caches(tmp_path, tire_fmu_path):
-    assert ensure_fmu() == tire_fmu_path
+def test_ensure_fmu_caches(tmp_path):
+    first = ensure_fmu()
+    stamp = first.stat().st_mtime_ns
+    assert ensure_fmu() == first and first.stat().st_mtime_ns == stamp  # no rebuild for unchanged sources
     built = ensure_fmu("QuarterCar", directory=tmp_path)
     assert built.is_file() and ensure_fmu("QuarterCar", directory=tmp_path) == built
 
