@@ -7,7 +7,13 @@ Modules:
 - :mod:`.frequencies` -- closed-form natural frequencies, Eqs. (2.20)-(2.29) (vectorised over samples);
 - :mod:`.matrices`    -- modal matrix ODEs (2.35)-(2.36), (2.52)-(2.53), eigenvalues with ``scipy.linalg.eig``;
 - :mod:`.response`    -- steady-state response (2.42)-(2.59) with App. A, sound power (2.60);
-- :mod:`.scenario`    -- ``run_response`` (scenario kind ``ring3d_response``) and ``modes_table``.
+- :mod:`.scenario`    -- ``run_response`` (scenario kind ``ring3d_response``), ``run_uq`` (kind ``ring3d_uq``)
+  and ``modes_table``;
+- :mod:`.uq_study`    -- Ch. 6 uncertainty studies (Tables 6.1-6.4, Figs. 6.1-6.5) with :mod:`tire_fmu.uq`:
+  natural frequencies by Monte Carlo / conventional PCM (125 tensor roots) / PCM-Indep (20 points),
+  uncertainty levels, single-parameter effects, sound power under uncertain excitation; its docstring lists
+  the interpretations of the thesis;
+- :mod:`.uq_scenario` -- parsing, CSV/JSON output of ``run_uq``; :mod:`.uq_plots` -- its figures.
 
 Fast use in uncertainty quantification (Ch. 6): ``natural_frequencies_hz({**nominal, "EA": samples})``
 with ``nominal = load_parameters().as_dict()``; every parameter may be an array of samples.
@@ -37,7 +43,9 @@ torsional inertia from the means of Tables 6.1/6.2, foundation from Table 3.3; k
 assumptions (not in the thesis).  The Ch. 2/6 values were taken by the thesis from [32] for a different,
 larger tire (Table 6.1: p0 = 8.3 bar; Table 6.4: 80 km/h <-> 6.67 Hz implies a rolling radius of 0.53 m),
 whose remaining data are not printed.  Hence Table 6.3's 10th-order radial frequency, 255.18 Hz, is not
-reproduced: this set gives 306.44 Hz (510.82 Hz with p0 = 8.3 bar).
+reproduced: this set gives 306.44 Hz (510.82 Hz with p0 = 8.3 bar).  The Ch. 6 study
+(``scenarios/ring3d_uq.toml``) uses Tables 6.1/6.2 as printed on this set with p0 := 8.3e5 Pa: 10th radial
+mode 510.82 Hz deterministic, mean 510.65 Hz, std 13.25 Hz (Gauss reference).
 """
 
 from .frequencies import (in_plane_frequencies, natural_frequencies_hz, out_of_plane_frequencies,
@@ -48,7 +56,10 @@ from .params import (DEFAULT_PARAMETER_SET, PARAMETER_SPECS, Ring3DParameterErro
                      load_parameters, parse_parameters)
 from .response import (HarmonicLoads, SteadyStateResponse, generalised_forces, in_plane_coefficients,
                        out_of_plane_coefficients, sound_power, sound_power_level, steady_state_response)
-from .scenario import modes_table, run_response
+from .scenario import modes_table, run_response, run_uq
+from .uq_study import (TABLE_6_1, TABLE_6_2, FrequencyModel, SoundPowerModel, UncertainInput, frequency_study,
+                       gauss_reference, joint_distribution, level_sweep, run_methods, single_parameter_study,
+                       sound_power_study)
 
 __all__ = [
     "DEFAULT_PARAMETER_SET", "PARAMETER_SPECS", "Ring3DParameterError", "Ring3DParameters", "load_parameters",
@@ -56,5 +67,8 @@ __all__ = [
     "natural_frequencies_hz", "in_plane_matrices", "out_of_plane_matrices", "modal_eigenvalues",
     "rotating_frame_eigenvalues", "rotating_frame_frequencies", "fixed_frame_frequencies", "HarmonicLoads",
     "SteadyStateResponse", "generalised_forces", "in_plane_coefficients", "out_of_plane_coefficients", "steady_state_response",
-    "sound_power", "sound_power_level", "modes_table", "run_response",
+    "sound_power", "sound_power_level", "modes_table", "run_response", "run_uq",
+    "TABLE_6_1", "TABLE_6_2", "UncertainInput", "FrequencyModel", "SoundPowerModel", "joint_distribution",
+    "run_methods", "gauss_reference", "frequency_study", "level_sweep", "single_parameter_study",
+    "sound_power_study",
 ]

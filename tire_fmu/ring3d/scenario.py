@@ -1,4 +1,5 @@
-"""Scenario runner for the 3D ring: steady-state response and sound-power sweep (Figs. 2.4, 2.5), modes table.
+"""Scenario runners for the 3D ring: steady-state response and sound-power sweep (Figs. 2.4, 2.5, kind
+``ring3d_response``), the Ch. 6 uncertainty study (kind ``ring3d_uq``, :func:`run_uq`), modes table.
 
 A scenario is a TOML table (``scenarios/ring3d_response.toml``) with ``kind = "ring3d_response"`` at the top
 level and the settings in a ``[ring3d]`` table (a dict without ``ring3d`` is read as the settings table
@@ -132,7 +133,7 @@ def _loads(table: Mapping[str, Any], R: float) -> HarmonicLoads:
                          g("Q_w") + pt.Q_w, g("Q_Mx") + pt.Q_Mx, g("Q_Mz") + pt.Q_Mz, phi0)
 
 
-def run_response(spec: Mapping[str, Any], out_dir: Path, name: str) -> dict[str, Any]:
+def run_response(spec: Mapping[str, Any], out_dir: Path, name: str, backend: str = "python") -> dict[str, Any]:
     """Run a steady-state response / equivalent-radiated-sound-power sweep of the 3D ring.
 
     Writes ``out_dir/<name>.csv`` (one row per excitation frequency; per case the load-point amplitudes
@@ -143,12 +144,15 @@ def run_response(spec: Mapping[str, Any], out_dir: Path, name: str) -> dict[str,
         spec: parsed scenario TOML (``kind = "ring3d_response"`` plus a ``[ring3d]`` table, see module doc).
         out_dir: output directory (created if missing).
         name: base name of the output files.
+        backend: accepted for the scenario CLI (``tire_fmu.scenarios.run_scenario`` passes it) and ignored:
+            the 3D ring has only the Python implementation.
 
     Returns:
         JSON-serialisable summary: settings, natural frequencies of orders 0..5 (Hz), per case the rotation
         speed, the peak sound power and its frequency, the largest load-point amplitudes, the fixed-frame
         resonance frequencies of orders 0..5, and a truncation check (N vs 2N modes).
     """
+    del backend                                        # the 3D ring is Python-only
     s = _settings(spec)
     if not re.fullmatch(r"[A-Za-z0-9_.\-]+", name):
         raise ScenarioError(f"output name {name!r} must be a plain file stem")
@@ -287,3 +291,37 @@ def _plot(path: Path, f: np.ndarray, curves: list, set_name: str) -> None:
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
+
+
+def run_uq(spec: Mapping[str, Any], out_dir: Path, name: str, backend: str = "python") -> dict[str, Any]:
+    """Run the Ch. 6 uncertainty study of the 3D ring (scenario kind ``ring3d_uq``, ``scenarios/ring3d_uq.toml``).
+
+    Natural frequencies under the uncertain inputs of Tables 6.1 (in-plane) and 6.2 (out-of-plane) by Monte
+    Carlo, conventional PCM (125 tensor roots) and PCM-Indep (20 points), 3rd-order gPC (Table 6.3,
+    Figs. 6.1-6.2); input uncertainty levels (Fig. 6.3); one input at a time (Fig. 6.4); sound power under
+    uncertain excitation (Table 6.4, Fig. 6.5).  The settings table is described in
+    :mod:`tire_fmu.ring3d.uq_scenario`, the thesis interpretations in :mod:`tire_fmu.ring3d.uq_study`.
+
+    Writes ``out_dir/<name>.csv`` (long table: study, case, plane, branch, order, output, method, points,
+    deterministic value, mean, std, 5/95 % percentiles, errors against MC and against the Gauss reference),
+    ``out_dir/<name>.png`` (PDFs and box plots per method) and ``<name>_levels.png``, ``<name>_single.png``,
+    ``<name>_sound_power.png``.  Shows a tqdm progress bar unless ``progress = false``.
+
+    Args:
+        spec: parsed scenario TOML (``kind = "ring3d_uq"`` plus a ``[ring3d_uq]`` table).
+        out_dir: output directory (created if missing).
+        name: base name of the output files (plain file stem).
+        backend: accepted for the scenario CLI and ignored (Python-only model).
+
+    Returns:
+        JSON-serialisable summary with ``mode10_radial_Hz`` (Monte-Carlo mean of the 10th-order in-plane radial
+        frequency, Hz), ``mode10_radial_std_Hz``, ``pcm_error_pct`` / ``pcm_indep_error_pct`` (relative
+        errors of the mean against our Monte Carlo, %), ``pcm_std_error_pct`` / ``pcm_indep_std_error_pct``
+        (same for the standard deviation), ``mc_standard_error_of_mean_pct``, ``n_points`` (sample sizes),
+        ``table_6_3`` (all methods, also against the quadrature reference), ``thesis_table_6_3``, per-plane
+        statistics and Sobol indices, ``levels``, ``single_parameter``, ``sound_power``, ``files``,
+        ``interpretations``, ``runtime_s``.
+    """
+    del backend                                        # the 3D ring is Python-only
+    from .uq_scenario import run_uq_study              # lazy: uq_scenario imports this module
+    return run_uq_study(spec, Path(out_dir), name)
