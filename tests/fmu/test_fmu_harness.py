@@ -96,3 +96,13 @@ def test_batch_in_processes(tire_fmu_path):
     for r, s in zip(results, serial):
         assert np.array_equal(r["Fz"], s["Fz"])
     assert not np.array_equal(results[0]["Fz"], results[2]["Fz"])
+
+
+def test_generic_master_fmpy_simulate_fmu(tire_fmu_path):
+    """A generic FMI 2.0 master (fmpy.simulate_fmu, model description validated) runs the FMU unchanged."""
+    from fmpy import simulate_fmu
+
+    res = simulate_fmu(str(tire_fmu_path), stop_time=0.02, output_interval=1e-3, validate=True,
+                       start_values={"n_nodes": 120, "n_modes": 20, "axle_z": 0.31, "speed": 8.0},
+                       output=["Fz", "omega"])
+    assert len(res) == 21 and 1000.0 < res["Fz"][-1] < 20000.0 and res["omega"][-1] > 0
