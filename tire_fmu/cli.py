@@ -7,7 +7,7 @@ import json
 import sys
 from pathlib import Path
 
-DEFAULT_BACKEND = "python"  # switched to "fmu" once the FMU backend lands
+DEFAULT_BACKEND = "fmu"
 
 
 def _print_json_line(obj) -> None:

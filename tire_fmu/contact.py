@@ -43,6 +43,7 @@ from dataclasses import dataclass, field
 from typing import Callable
 
 import numpy as np
+from scipy.linalg import lu_factor, lu_solve
 
 from .flexible_ring import RingCompliance
 from .parameters import TireParameters
@@ -155,6 +156,8 @@ class ContactSolver:
         self._warm: tuple[np.ndarray, np.ndarray] | None = None       # (band nodes, band displacements)
         self._band_cache: dict[tuple[int, ...], np.ndarray] = {}
         self._block_cache: dict[int, np.ndarray] = {}
+        self._bd_index: dict[int, tuple[np.ndarray, np.ndarray]] = {}
+        self._lu = None                                               # (contact-set key, LU factors)
 
     # ---- configuration --------------------------------------------------------------------------------
     def set_tread_offset(self, offset: np.ndarray) -> None:
@@ -165,8 +168,28 @@ class ContactSolver:
         self.tread_offset = offset
 
     def reset_warm_start(self) -> None:
-        """Forget the previous solution (next solve starts cold)."""
+        """Forget the previous solution and factorisation (next solve starts cold)."""
         self._warm = None
+        self._lu = None
+
+    def warm_state(self):
+        """Everything a solve depends on besides its inputs (for bit-identical state save/restore)."""
+        return (self._warm, self._lu)
+
+    def set_warm_state(self, state) -> None:
+        self._warm, self._lu = state
+
+    def _blockdiag_index(self, n: int):
+        idx = self._bd_index.get(n)
+        if idx is None:
+            k = np.arange(n)[:, None, None]
+            i = np.arange(3)[None, :, None]
+            j = np.arange(3)[None, None, :]
+            rows = np.broadcast_to(3 * k + i, (n, 3, 3)).reshape(-1)
+            cols = np.broadcast_to(3 * k + j, (n, 3, 3)).reshape(-1)
+            idx = (rows, cols)
+            self._bd_index[n] = idx
+        return idx
 
     # ---- kinematics of the tread -------------------------------------------------------------------
     def _tread_state(self, idx, y, R_l, z_w):
@@ -293,20 +316,47 @@ class ContactSolver:
             za = z_band[a]
             idx_a = band[a]
             converged = False
-            eye = np.eye(3 * len(a))
+            na3 = 3 * len(a)
+            eye = np.eye(na3)
+            # Reuse the factorised Jacobian of the last solve while the contact set is unchanged (chord
+            # iterations, linear convergence at a few microseconds each); re-factorise when the contraction
+            # is slow.  A fresh factorisation gives a full Newton step.
+            set_key = (nb, active.tobytes())
+            lu = self._lu[1] if (self._lu is not None and self._lu[0] == set_key) else None
+            prev_norm = None
             for _it in range(NEWTON_MAX_ITER):
-                q, us_a, vs_a, Fn, Ft, ce, se, D = self._forces(idx_a, ya, R_l, za, True)
+                if lu is None:
+                    q, us_a, vs_a, Fn, Ft, ce, se, D = self._forces(idx_a, ya, R_l, za, True)
+                    Dfull = np.zeros((na3, na3))
+                    bi = self._blockdiag_index(len(a))
+                    Dfull[bi] = D.reshape(-1)
+                    lu = lu_factor(eye - T_aa @ Dfull, check_finite=False)
+                    fresh = True
+                else:
+                    q, us_a, vs_a, Fn, Ft, ce, se = self._forces(idx_a, ya, R_l, za, False)
+                    fresh = False
                 r = ya.reshape(-1) - T_aa @ q.reshape(-1)
-                # J = I - T_aa blockdiag(D): multiply the column blocks of T_aa by D
-                TD = np.einsum("rkj,kjl->rkl", T_aa.reshape(-1, len(a), 3), D).reshape(3 * len(a), 3 * len(a))
-                step = np.linalg.solve(eye - TD, -r)
+                step = lu_solve(lu, -r, check_finite=False)
                 ya = ya + step.reshape(-1, 3)
                 total_newton += 1
-                # quadratic convergence: after a step below NEWTON_ACCEPT the remaining error is of the
-                # order of its square (< 1e-15 m), so the step is accepted without a verification iterate
-                if np.max(np.abs(step)) < NEWTON_ACCEPT:
-                    converged = True
-                    break
+                norm = float(np.max(np.abs(step)))
+                if fresh:
+                    # quadratic convergence: after a Newton step below NEWTON_ACCEPT the remaining error
+                    # is of the order of its square (< 1e-15 m)
+                    if norm < NEWTON_ACCEPT:
+                        converged = True
+                        break
+                else:
+                    rho = norm / prev_norm if prev_norm else None
+                    # linear convergence at rate rho: remaining error ~ rho / (1 - rho) * step
+                    if norm < NEWTON_TOL * 1e-1 or (rho is not None and rho < 0.5
+                                                     and rho / (1.0 - rho) * norm < NEWTON_TOL):
+                        converged = True
+                        break
+                    if rho is not None and rho > 0.3:
+                        lu = None            # slow contraction: fresh Jacobian next iteration
+                prev_norm = norm
+            self._lu = (set_key, lu)
             if not converged:
                 raise ContactError(f"contact Newton iteration did not converge in {NEWTON_MAX_ITER} steps "
                                    f"(R_l = {R_l:.6f} m, {len(a)} contact nodes)")

@@ -485,6 +485,7 @@ class CoupledTireModel:
         self._last_contact = c
         self._last_contact_prev = c
         self._initialised = True
+        self._first_motion = True
         self._out_t = self.t
         return self._outputs_at(self.t)
 
@@ -615,6 +616,15 @@ class CoupledTireModel:
                 self.axle_vx = (v["axle_x"] - self.inputs["axle_x"]) / dti
                 self.axle_vz = (v["axle_z"] - self.inputs["axle_z"]) / dti
                 self.prev_inputs = self.inputs
+                if self._first_motion:
+                    # the static state of initialise() assumed a steady axle: the belt moves with the
+                    # axle at the velocity the first two input samples show (no start-up kick when a
+                    # master moves the axle, e.g. axle_x = v t)
+                    self.y = self.y.copy()
+                    self.y[2] += self.axle_vx
+                    self.y[3] += self.axle_vz
+                    self.y_prev = self.y.copy()
+                    self._first_motion = False
             self.inputs = v
             self.in_time = t0
             if self.preview is not None:
@@ -663,7 +673,7 @@ class CoupledTireModel:
 
     _STATE_KEYS = ("t", "s", "psi_a", "inputs", "prev_inputs", "in_time", "axle_vx", "axle_vz", "y", "y_prev",
                    "t_prev", "s_prev", "psi_prev", "_last_contact", "_last_contact_prev", "_out_t",
-                   "_initialised", "x_a0", "z_a0")
+                   "_initialised", "x_a0", "z_a0", "_first_motion")
 
     def _light_snapshot(self):
         # state attributes are replaced, never mutated in place, so references suffice for a rollback
@@ -687,7 +697,8 @@ class CoupledTireModel:
         state["preview"] = copy.deepcopy(self.preview)
         # warm starts of the contact solvers affect the converged result only below the Newton tolerance;
         # they are saved too so that a restored run is bit-identical
-        state["warm"] = {vq: (copy.deepcopy(s._warm), copy.deepcopy(s.tread_offset)) for vq, (s, _t) in self._solvers.items()}
+        state["warm"] = {vq: (copy.deepcopy(s.warm_state()), copy.deepcopy(s.tread_offset))
+                         for vq, (s, _t) in self._solvers.items()}
         return state
 
     def set_state(self, state) -> None:
@@ -701,7 +712,7 @@ class CoupledTireModel:
             if vq not in self._solvers:
                 self._solver_for(vq)
             s, _t = self._solvers[vq]
-            s._warm = w
+            s.set_warm_state(w)
             s.tread_offset = off
 
     # ------------------------------------------------------------------------------------------------
