@@ -186,10 +186,13 @@ class _Contact:
 class _FlatTable:
     """Lazily built table of the exact flat-road contact solution versus loaded radius."""
 
+    ANCHOR = 16
+
     def __init__(self, solver: ContactSolver, road: Road, spacing: float = TABLE_SPACING):
         self.solver = solver
         self.h = spacing
         self.points: dict[int, tuple[float, float, float, float, int]] = {}
+        self.anchors: dict[int, object] = {}
         # the base surface (flat, or the drum's curvature, centred under the belt) without obstacles
         seg = solver.R_e * solver.dphi
         if road.drum_radius:
@@ -201,9 +204,17 @@ class _FlatTable:
     def _point(self, i: int):
         p = self.points.get(i)
         if p is None:
-            # cold start: a table point must not depend on the history of solves (bit-identical results
-            # for the same inputs whatever was computed before)
-            self.solver.reset_warm_start()
+            # A table point must not depend on the history of solves (bit-identical results for the same
+            # inputs whatever was computed before): it is warm-started from a fixed anchor point (every
+            # ANCHOR-th grid point, itself solved cold), never from whatever was solved last.
+            a = (i // self.ANCHOR) * self.ANCHOR
+            warm = self.anchors.get(a)
+            if warm is None:
+                self.solver.reset_warm_start()
+                self.solver.solve(a * self.h, self.road_fn)
+                warm = self.solver.warm_state()
+                self.anchors[a] = warm
+            self.solver.set_warm_state(warm)
             r = self.solver.solve(i * self.h, self.road_fn)
             p = (r.Fz, r.Fx_nominal, r.My, r.contact_length, r.n_contact)
             self.points[i] = p
@@ -218,6 +229,10 @@ class _FlatTable:
         s = 1.0 - t
         return _Contact(Fz=s * a[0] + t * b[0], Fxn=s * a[1] + t * b[1], My=s * a[2] + t * b[2],
                         length=s * a[3] + t * b[3], K=(b[0] - a[0]) / self.h, n=a[4] if t < 0.5 else b[4])
+
+
+_SHARED_TABLES: dict = {}
+_SHARED_TABLES_MAX = 32
 
 
 class _PreviewRoad(Profile):
@@ -309,10 +324,21 @@ class CoupledTireModel:
         entry = self._solvers.get(vq)
         if entry is None:
             omega = vq / self.R_e
-            compliance = RingCompliance(self.params, omega, self.dk1)
+            # the compliance and the flat-road table depend only on the parameters, the speed and the drum:
+            # they are shared by every model of the process (table points are solved cold, so sharing them
+            # cannot change any result), e.g. across FMU resets and sweep runs
+            key = (tuple(sorted(self.params.as_dict().items())), vq, self.road.drum_radius)
+            shared = _SHARED_TABLES.get(key)
+            if shared is None:
+                compliance = RingCompliance(self.params, omega, self.dk1)
+                flat = ContactSolver(self.params, omega, self.R_e, compliance=compliance)
+                shared = (compliance, _FlatTable(flat, self.road))
+                if len(_SHARED_TABLES) >= _SHARED_TABLES_MAX:
+                    _SHARED_TABLES.pop(next(iter(_SHARED_TABLES)))
+                _SHARED_TABLES[key] = shared
+            compliance, table = shared
             full = ContactSolver(self.params, omega, self.R_e, compliance=compliance)
-            flat = ContactSolver(self.params, omega, self.R_e, compliance=compliance)
-            entry = (full, _FlatTable(flat, self.road))
+            entry = (full, table)
             self._solvers[vq] = entry
         return entry
 
@@ -358,10 +384,44 @@ class CoupledTireModel:
             prev = self.preview
             road_fn = lambda x: (self.road.segment_height(s_belt, x, seg)  # noqa: E731
                                  + prev.mean_height(s_belt + x - 0.5 * seg, s_belt + x + 0.5 * seg))
-        r = solver.solve(R_l, road_fn, self.road.max_height() + self._preview_max())
+        z_max = self.road.max_height() + self._preview_max()
+        if self.runout is None and self.config.contact_table:
+            level = self._unreachable_obstacle_level(solver, R_l, z_max, s_belt, road_fn)
+            if level is not None:
+                return self._flat(solver, table, R_l - level)
+        r = solver.solve(R_l, road_fn, z_max)
         # vertical tangent stiffness for the implicit integrator: from the flat table at the same R_l
         K = table(R_l).K if r.n_contact else 0.0
         return _Contact(r.Fz, r.Fx_nominal, r.My, r.contact_length, K, r.n_contact)
+
+    def _unreachable_obstacle_level(self, solver, R_l, z_max, s_belt, road_fn):
+        """Road level under the belt if the obstacles in the search band cannot touch the tread, else None.
+
+        The tread of the undeformed ring at node j is at R_l - (R + h0) cos(phi_j) above the reference; the
+        ring bulges outward by less than a quarter of the deflection (plus 1 mm) next to the footprint.  If
+        every node where the road differs from the level under the belt centre stays above the road by more
+        than that margin, the full solve would find the flat-road contact: the table gives it.
+        """
+        band = solver._band(R_l, z_max)
+        if len(band) == 0:
+            return None
+        phi = solver.phi[band]
+        x = -solver.R_e * phi
+        z_road = np.asarray(road_fn(x), dtype=float)
+        profile = self.preview if self.preview is not None else self.road.profile
+        level = float(profile.height(np.array([s_belt]))[0])
+        if self.preview is not None:
+            level += float(self.road.profile.height(np.array([s_belt]))[0])
+        base = self.road.base(x) + level
+        deviates = np.abs(z_road - base) > 1e-12
+        if not deviates.any():
+            return level
+        r0 = self.params.R + self.params.h0
+        margin = 0.25 * max(r0 - (R_l - level), 0.0) + 1e-3
+        tread = R_l - r0 * np.cos(phi)
+        if np.any(deviates & (tread - margin < np.maximum(z_road, base))):
+            return None
+        return level
 
     def _flat(self, solver, table, R_l) -> _Contact:
         if self.config.contact_table:
