@@ -31,6 +31,16 @@ def test_table_3_2_deflections_within_3_percent_of_thesis_simulation(table_3_2):
     d50, d80, _ = table_3_2
     for ours, ref in zip(d50 + d80, SIM_50 + SIM_80):
         assert abs(ours - ref) / ref < 0.03, (ours, ref)
+        # measured with the unit reading of parameters.py and mu = 1: within 0.13 % of every value
+        assert abs(ours - ref) / ref < 0.005, (ours, ref)
+
+
+def test_force_deflection_is_monotone(params):
+    # with the Coulomb-limited tread shear a node enters the contact without a force jump
+    s = ContactSolver(params)
+    R0 = params.R + params.h0
+    F = [s.solve(R0 - d).Fz for d in np.arange(0.010, 0.030, 0.0002)]
+    assert np.all(np.diff(F) > 0)
 
 
 def test_table_3_2_stiffness_within_5_percent_of_measurement(table_3_2):

@@ -17,7 +17,8 @@ which gives the tread's normal and tangential deformation (exact, Eqs. 3.96-3.97
     u_s = -(R+u) cos(beta) - v sin(beta) + x_B sin(eta) + z_B cos(eta)
     v_s =  (R+u) sin(beta) - v cos(beta) + x_B cos(eta) - z_B sin(eta),    eta = phi + beta  (3.89, 3.93)
 
-the tread forces F_ns = k_E (u_s - (h0 + lambda_R)) (Eqs. 3.98, 4.119), F_ts = k_G v_s (3.99), the
+the tread forces F_ns = k_E (u_s - (h0 + lambda_R)) (Eqs. 3.98, 4.119), F_ts = k_G v_s (3.99) limited by
+Coulomb friction (see ``ContactSolver._forces``: the one addition to the thesis's contact model), the
 generalised forces on the ring (3.100) and the contact pressures in the road frame (3.101).
 
 Solution method.  The thesis linearises (3.96)-(3.100) about U = 0 into Q = F + H U (3.102, App. B.2) and
@@ -151,6 +152,7 @@ class ContactSolver:
         self.dphi = 2.0 * np.pi / N
         self.k_E = params.k_Es_per_length * params.R * self.dphi     # N/m per node
         self.k_G = params.k_Gs_per_length * params.R * self.dphi
+        self.mu = params.mu
         self.phi = self.compliance.phi
         self.tread_offset = np.zeros(N)                               # lambda_R per node, Eq. (4.119)
         self._warm: tuple[np.ndarray, np.ndarray] | None = None       # (band nodes, band displacements)
@@ -210,7 +212,17 @@ class ContactSolver:
         phi, cb, sb, ce, se, us, vs = self._tread_state(idx, y, R_l, z_w)
         h_t = self.params.h0 + self.tread_offset[idx]
         Fn = self.k_E * (us - h_t)                               # Eq. (3.98) / (4.119)
-        Ft = self.k_G * vs                                       # Eq. (3.99)
+        # Eq. (3.99) F_ts = k_Gs v_s, limited by Coulomb friction |F_ts| <= mu |F_ns| through a smooth
+        # saturation F_ts = S tanh(k_Gs v_s / S), S = mu max(-F_ns, 0) + 1 mN.  The thesis assumes full
+        # adhesion; then a node that touches down is at once sheared to x_B = R_e phi and the force-
+        # deflection curve jumps *down* by up to 11 N whenever nodes enter (non-monotone, with cycling
+        # contact sets).  With mu = 1 the curve is monotone and reproduces the thesis's simulated Table 3.2
+        # deflections to 0.1 % (8.49/13.08, 13.57/20.67, 18.36/27.72 mm vs 8.50/13.07, 13.56/20.67,
+        # 18.36/27.73 mm), so the thesis's own solver evidently limited the edge shear the same way.
+        S = self.mu * np.maximum(-Fn, 0.0) + 1e-3
+        g = self.k_G * vs / S
+        th = np.tanh(g)
+        Ft = S * th
         q = np.empty((len(idx), 3))
         q[:, 0] = cb * Fn - sb * Ft                              # Eq. (3.100)
         q[:, 1] = sb * Fn + cb * Ft
@@ -220,11 +232,14 @@ class ContactSolver:
         # d(us, vs)/d(u, v, beta): du_s/dbeta = v_s and dv_s/dbeta = -u_s follow from (3.96)-(3.97)
         dus = np.stack([-cb, -sb, vs], axis=1)
         dvs = np.stack([sb, -cb, -us], axis=1)
+        sech2 = 1.0 - th * th
+        dFn = self.k_E * dus
+        dS = np.where(Fn < 0.0, -self.mu, 0.0)[:, None] * dFn
+        dFt = (self.k_G * sech2)[:, None] * dvs + (th - g * sech2)[:, None] * dS
         D = np.empty((len(idx), 3, 3))
-        kE, kG = self.k_E, self.k_G
-        D[:, 0, :] = cb[:, None] * kE * dus - sb[:, None] * kG * dvs
-        D[:, 1, :] = sb[:, None] * kE * dus + cb[:, None] * kG * dvs
-        D[:, 2, :] = Ft[:, None] * dus + us[:, None] * kG * dvs
+        D[:, 0, :] = cb[:, None] * dFn - sb[:, None] * dFt
+        D[:, 1, :] = sb[:, None] * dFn + cb[:, None] * dFt
+        D[:, 2, :] = Ft[:, None] * dus + us[:, None] * dFt
         D[:, 0, 2] += -sb * Fn - cb * Ft
         D[:, 1, 2] += cb * Fn - sb * Ft
         return q, us, vs, Fn, Ft, ce, se, D

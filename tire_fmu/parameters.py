@@ -88,6 +88,8 @@ PARAMETER_SPECS: dict[str, ParameterSpec] = {
         _spec("h0", "m", "Undeformed thickness of the tread rubber", "flexible_ring", 1e-3, 0.05),
         _spec("k_Es", "N/m", "Normal stiffness of the tread rubber per node at 360 nodes", "flexible_ring", 1e3, 1e8),
         _spec("k_Gs", "N/m", "Shear stiffness of the tread rubber per node at 360 nodes", "flexible_ring", 1e3, 1e8),
+        _spec("mu", "1", "Tread-road friction coefficient limiting the tread shear (not in the thesis; see contact.py)",
+              "flexible_ring", 0.05, 3.0),
         # Table 3.4 / 4.2
         _spec("m_a", "kg", "Mass of the rim", "rigid_ring", 0.1, 200.0),
         _spec("m_b", "kg", "Mass of the rigid ring (belt)", "rigid_ring", 0.1, 200.0),
@@ -104,6 +106,9 @@ PARAMETER_SPECS: dict[str, ParameterSpec] = {
         _spec("n_modes", "1", "Number of ring modes kept in the modal compliance", "discretisation", 1, 1000, True),
     ]
 }
+
+#: Parameters that a file may omit (not in the thesis's tables), with their default values.
+OPTIONAL_DEFAULTS = {"mu": 1.0}
 
 BUILTIN_SETS = ("thesis_205_55R16_identified", "thesis_205_55R16_ga")
 DEFAULT_SET = "thesis_205_55R16_identified"
@@ -129,6 +134,7 @@ class TireParameters:
     h0: float
     k_Es: float
     k_Gs: float
+    mu: float
     m_a: float
     m_b: float
     I_ay: float
@@ -198,6 +204,7 @@ class TireParameters:
         unknown = sorted(set(values) - set(PARAMETER_SPECS))
         if unknown:
             raise ParameterError(f"unknown parameter(s) {unknown}; known: {sorted(PARAMETER_SPECS)}")
+        values = {**OPTIONAL_DEFAULTS, **values}
         missing = [k for k in PARAMETER_SPECS if k not in values]
         if missing:
             raise ParameterError(f"missing parameter(s) {missing}")
