@@ -61,6 +61,29 @@ def contact_figures(repeat: int = 20) -> dict:
             "goal_cold_ms": 2.0, "goal_warm_ms": 0.2}
 
 
+def cleat_fmu_figures() -> dict:
+    """Real-time factor of the 0.4 LI / 30 km/h cleat through fmpy at 1 ms communication steps."""
+    from .backends import axle_height_for_load, make_backend
+    from .scenarios import load_scenario
+    from .scenarios.cleat import scenario_settings
+    import numpy as np
+
+    spec = load_scenario("cleat_0p4LI_30kmh")
+    settings, run = scenario_settings(spec)
+    out = {}
+    for backend in ("python", "fmu"):
+        be = make_backend(backend, settings)
+        z = axle_height_for_load(be, run["load"], run["speed"])
+        n = int(round(run["duration"] / 1e-3))
+        inputs = {"road_height": 0.0, "axle_x": 0.0, "axle_z": np.full(n, z), "speed": run["speed"], "drive_torque": 0.0}
+        be.simulate(inputs, 1e-3)
+        wall = _best(lambda: be.simulate(inputs, 1e-3), 3)
+        out[f"{backend}_real_time_factor_1ms"] = wall / run["duration"]
+        out[f"{backend}_wall_per_step_us"] = 1e6 * wall / n
+    out["fmu_overhead_per_step_us"] = out["fmu_wall_per_step_us"] - out["python_wall_per_step_us"]
+    return out
+
+
 def cleat_figures(profile: bool = True) -> dict:
     from .scenarios import load_scenario
     from .scenarios.cleat import simulate_cleat
@@ -85,20 +108,22 @@ def cleat_figures(profile: bool = True) -> dict:
 
 
 def lsu_figures() -> dict:
+    """One LSU evaluation (axle-height search + 3 revolutions at 256 samples), Python model and FMU."""
     from .scenarios import load_scenario
     from .scenarios.lsu import evaluate_lsu, lsu_settings
 
     spec = load_scenario("lsu_60rpm")
     settings, run = lsu_settings(spec)
-    evaluate_lsu(settings, run, "python")
-    t0 = time.perf_counter()
-    evaluate_lsu(settings, run, "python")
-    return {"lsu_evaluation_python_s": time.perf_counter() - t0, "goal_s": 1.0}
+    out = {"goal_fmu_s": 1.0}
+    for backend in ("python", "fmu"):
+        evaluate_lsu(settings, run, backend)          # warm-up: FMU build/load, shared tables
+        out[f"lsu_evaluation_{backend}_s"] = _best(lambda: evaluate_lsu(settings, run, backend), 3)
+    return out
 
 
 def main(args) -> int:
     figures = {"contact": contact_figures(5 if getattr(args, "quick", False) else 20),
-               "cleat_python": cleat_figures(), "lsu": lsu_figures()}
+               "cleat_python": cleat_figures(), "cleat_1ms_steps": cleat_fmu_figures(), "lsu": lsu_figures()}
     for section, values in figures.items():
         print(f"== {section}")
         for k, v in values.items():

@@ -44,7 +44,7 @@ from dataclasses import dataclass, field
 from typing import Callable
 
 import numpy as np
-from scipy.linalg import lu_factor, lu_solve
+from scipy.linalg.lapack import dgetrf, dgetrs
 
 from .flexible_ring import RingCompliance
 from .parameters import TireParameters
@@ -314,8 +314,17 @@ class ContactSolver:
         if not active.any() and self._warm is not None:
             # the warm state may be far from this input (e.g. a jump in R_l): restart from the undeformed ring
             y_band[:] = 0.0
+            self._lu = None
             _, us, _, _, _, _, _ = self._forces(band, y_band, R_l, z_band, False)
             active = us < h_t
+        if self._warm is None or not y_band.any():
+            # cold start: the flexible ring flattens, so the contact is much shorter than the chord of the
+            # undeformed circle; start with the nodes that penetrate deeper than 3/4 of the deepest one
+            # (about the final set on a flat road), the active-set loop below settles the edges
+            pen = h_t - us
+            deep = pen > 0.75 * pen.max()
+            if deep.any():
+                active = deep
         if not active.any():
             self._warm = None
             return self._empty()
@@ -345,13 +354,17 @@ class ContactSolver:
                     Dfull = np.zeros((na3, na3))
                     bi = self._blockdiag_index(len(a))
                     Dfull[bi] = D.reshape(-1)
-                    lu = lu_factor(eye - T_aa @ Dfull, check_finite=False)
+                    # LAPACK directly: scipy.linalg.lu_factor/lu_solve wrappers cost ~40 us per call here
+                    lu_m, piv, info = dgetrf(eye - T_aa @ Dfull)
+                    if info != 0:
+                        raise ContactError(f"singular contact Jacobian (R_l = {R_l:.6f} m)")
+                    lu = (lu_m, piv)
                     fresh = True
                 else:
                     q, us_a, vs_a, Fn, Ft, ce, se = self._forces(idx_a, ya, R_l, za, False)
                     fresh = False
                 r = ya.reshape(-1) - T_aa @ q.reshape(-1)
-                step = lu_solve(lu, -r, check_finite=False)
+                step, info = dgetrs(lu[0], lu[1], -r)
                 ya = ya + step.reshape(-1, 3)
                 total_newton += 1
                 norm = float(np.max(np.abs(step)))
