@@ -155,6 +155,7 @@ class ContactSolver:
         self.mu = params.mu
         self.phi = self.compliance.phi
         self.tread_offset = np.zeros(N)                               # lambda_R per node, Eq. (4.119)
+        self._r_out = self.R + params.h0 + 0.02                       # outer radius bound of the band search
         self._warm: tuple[np.ndarray, np.ndarray] | None = None       # (band nodes, band displacements)
         self._band_cache: dict[tuple[int, ...], np.ndarray] = {}
         self._block_cache: dict[int, np.ndarray] = {}
@@ -168,6 +169,7 @@ class ContactSolver:
         if offset.shape != (self.n_nodes,) or not np.all(np.isfinite(offset)):
             raise ValueError(f"tread offset must be {self.n_nodes} finite values [m]")
         self.tread_offset = offset
+        self._r_out = self.R + self.params.h0 + max(float(offset.max()), 0.0) + 0.02
 
     def reset_warm_start(self) -> None:
         """Forget the previous solution and factorisation (next solve starts cold)."""
@@ -252,7 +254,7 @@ class ContactSolver:
 
     def _band(self, R_l: float, z_max: float) -> np.ndarray:
         """Nodes that can possibly touch the road, ordered from the leading edge (phi < 0) to the rear."""
-        r_out = self.R + self.params.h0 + max(float(self.tread_offset.max()), 0.0) + 0.02
+        r_out = self._r_out
         c = (R_l - z_max) / r_out
         if c >= 1.0:
             return np.empty(0, dtype=int)

@@ -68,6 +68,7 @@ from dataclasses import dataclass, field, replace as dc_replace
 from typing import Callable
 
 import numpy as np
+from scipy.linalg.lapack import dgesv
 from scipy.optimize import brentq
 
 from .contact import ContactError, ContactSolver
@@ -316,6 +317,8 @@ class CoupledTireModel:
         self.k_tx = p.k_Gs_per_length
         self._solvers: dict[float, tuple[ContactSolver, _FlatTable]] = {}
         self.h = float(self.config.internal_step)
+        self._J_base = self._jacobian_base()
+        self._eye9 = np.eye(9)
         self._initialised = False
 
     # ------------------------------------------------------------------------------------------------
@@ -585,28 +588,13 @@ class CoupledTireModel:
             # airborne: no tread in contact, the tread forces vanish with the contact
             f[7] = -Fcx / self.h
             f[8] = -Fs / self.h
-        J = np.zeros((9, 9))
-        J[0, 2] = 1.0
-        J[1, 3] = 1.0
+        J = self._J_base.copy()                 # the parameter-only entries, see _jacobian_base
         mb = p.m_b
-        J[2, 0] = -p.k_bx / mb
         J[2, 1] = p.c_bx * wa / mb
-        J[2, 2] = -p.c_bx / mb
         J[2, 6] = p.c_bx * dz / mb
-        J[2, 7] = J[2, 8] = 1.0 / mb
         J[3, 0] = -p.c_bz * wa / mb
         J[3, 1] = (-p.k_bz + c.K) / mb          # K = dFz/dR_l < 0: the contact adds stiffness
-        J[3, 3] = -p.c_bz / mb
         J[3, 6] = -p.c_bz * dx / mb
-        J[4, 5] = 1.0
-        J[4, 6] = -1.0
-        J[5, 4] = -p.k_btheta / p.I_by
-        J[5, 5] = -p.c_btheta / p.I_by
-        J[5, 6] = p.c_btheta / p.I_by
-        J[5, 7] = J[5, 8] = -self.R_e / p.I_by
-        J[6, 4] = p.k_btheta / p.I_ay
-        J[6, 5] = p.c_btheta / p.I_ay
-        J[6, 6] = -p.c_btheta / p.I_ay
         if c.n:
             J[7, 7] = -rate
             J[8, 2] = -C_tx
@@ -616,6 +604,28 @@ class CoupledTireModel:
             J[7, 7] = J[8, 8] = -1.0 / self.h
         return f, J, c
 
+    def _jacobian_base(self) -> np.ndarray:
+        """Entries of the Jacobian that depend on the parameters only."""
+        p = self.params
+        J = np.zeros((9, 9))
+        J[0, 2] = 1.0
+        J[1, 3] = 1.0
+        mb = p.m_b
+        J[2, 0] = -p.k_bx / mb
+        J[2, 2] = -p.c_bx / mb
+        J[2, 7] = J[2, 8] = 1.0 / mb
+        J[3, 3] = -p.c_bz / mb
+        J[4, 5] = 1.0
+        J[4, 6] = -1.0
+        J[5, 4] = -p.k_btheta / p.I_by
+        J[5, 5] = -p.c_btheta / p.I_by
+        J[5, 6] = p.c_btheta / p.I_by
+        J[5, 7] = J[5, 8] = -self.R_e / p.I_by
+        J[6, 4] = p.k_btheta / p.I_ay
+        J[6, 5] = p.c_btheta / p.I_ay
+        J[6, 6] = -p.c_btheta / p.I_ay
+        return J
+
     def _advance_grid(self) -> None:
         """One internal step of the linearly implicit midpoint rule."""
         h = self.h
@@ -624,8 +634,10 @@ class CoupledTireModel:
         s_mid = self.s + 0.5 * h * V
         psi_mid = self.psi_a + 0.5 * h * self.y[6]
         f, J, c = self._rhs_and_jacobian(self.y, t_mid, s_mid, psi_mid)
-        M = np.eye(9) - 0.5 * h * J
-        dy = np.linalg.solve(M, h * f)
+        # LAPACK gesv directly (numpy.linalg.solve costs ~15 us of checks for a 9x9 system)
+        _lu, _piv, dy, info = dgesv(self._eye9 - 0.5 * h * J, h * f)
+        if info != 0:
+            raise ContactError("singular integrator matrix")
         self.y_prev = self.y
         self.t_prev = self.t
         self.s_prev = self.s
