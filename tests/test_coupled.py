@@ -205,3 +205,26 @@ def test_bad_configuration(params):
         CoupledTireModel(params, ModelConfig(road_height_mode="magic"))
     with pytest.raises(ValueError, match="k_bz"):
         CoupledTireModel(params.replace(k_bz=1e5))
+
+
+def test_preview_road_input_matches_the_same_profile_as_a_road(params):
+    # 'preview': road_height is the elevation preview_distance ahead of the axle; buffered over travelled
+    # distance, the footprint later rolls over it exactly as over the same step given as a road profile
+    V, dt, preview, step_at = 10.0, 5e-4, 1.0, 1.5
+    ref = CoupledTireModel(params, ModelConfig(road_profile={"type": "trapezoidal_cleat", "height": 0.01,
+                                                             "top_width": 0.05, "ramp_length": 0.05,
+                                                             "position": step_at}))
+    z = ref.axle_height_for_load(3000.0, V)
+    prev = CoupledTireModel(params, ModelConfig(road_height_mode="preview", preview_distance=preview))
+    ref.initialise(axle_z=z, speed=V)
+    prev.initialise(axle_z=z, speed=V)
+    road = ref.road.profile
+    fz_ref, fz_prev = [], []
+    for k in range(500):
+        s = k * dt * V
+        fz_ref.append(ref.step(dt, 0.0, 0.0, z, V).Fz)
+        fz_prev.append(prev.step(dt, float(road.height(np.array([s + preview]))[0]), 0.0, z, V).Fz)
+    fz_ref, fz_prev = np.array(fz_ref), np.array(fz_prev)
+    assert fz_ref.max() > 3500.0                                  # the obstacle is felt
+    # the preview buffer samples the profile every V dt = 5 mm and interpolates linearly
+    assert np.max(np.abs(fz_ref - fz_prev)) < 0.02 * (fz_ref.max() - 3000.0)

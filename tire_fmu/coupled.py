@@ -266,13 +266,7 @@ class _PreviewRoad(Profile):
     def constant_on(self, s0, s1):
         if len(self.s) == 0:
             return 0.0
-        if s1 <= self.s[0]:
-            return float(self.z[0])
-        if s0 >= self.s[-1]:
-            return float(self.z[-1])
-        i0, i1 = np.searchsorted(self.s, [s0, s1])
-        w = self.z[max(i0 - 1, 0):min(i1 + 1, len(self.z))]
-        return float(w[0]) if np.all(w == w[0]) else None
+        return TabulatedProfile.constant_on(self, s0, s1)
 
     def max_height(self):
         return float(self.z.max()) if len(self.z) else 0.0

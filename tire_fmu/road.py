@@ -14,13 +14,14 @@ The contact solver asks for ``road.height(s_axle, x_offsets)``: the height of th
 
 from __future__ import annotations
 
-import csv
 import math
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Sequence
 
 import numpy as np
+
+from .csvdata import read_numeric_csv
 
 
 class RoadError(ValueError):
@@ -271,23 +272,7 @@ class TabulatedProfile(Profile):
     @classmethod
     def from_csv(cls, path: str | Path) -> "TabulatedProfile":
         """Read a CSV of two columns (s [m], z [m]); a header row is allowed."""
-        path = Path(path)
-        if not path.is_file():
-            raise RoadError(f"road profile file {str(path)!r} does not exist")
-        rows = []
-        with path.open(newline="") as fh:
-            for i, row in enumerate(csv.reader(fh)):
-                if not row or row[0].strip().startswith("#"):
-                    continue
-                try:
-                    rows.append((float(row[0]), float(row[1])))
-                except (ValueError, IndexError):
-                    if i == 0 and not rows:
-                        continue  # header
-                    raise RoadError(f"{path}: row {i + 1} is not two numbers: {row!r}") from None
-        if not rows:
-            raise RoadError(f"{path}: no data rows")
-        arr = np.array(rows)
+        arr = read_numeric_csv(path, (2,), RoadError, "road profile")
         return cls(arr[:, 0], arr[:, 1], label=str(path))
 
     def height(self, s):

@@ -25,7 +25,6 @@ Metrics (:func:`force_variation`), the way uniformity machines report them (Sec.
 
 from __future__ import annotations
 
-import csv
 import math
 from dataclasses import dataclass
 from pathlib import Path
@@ -35,6 +34,8 @@ import numpy as np
 from scipy.interpolate import CubicSpline
 from scipy.optimize import brentq
 from scipy.signal import butter, sosfiltfilt
+
+from .csvdata import read_numeric_csv
 
 DENSE = 8192  # samples per revolution used to measure the peak-to-peak of a profile
 
@@ -84,23 +85,7 @@ class RunoutProfile:
     @classmethod
     def from_csv(cls, path: str | Path) -> "RunoutProfile":
         """Read a trace: one column of run-out [m] (equally spaced), or two columns (angle [deg], run-out [m])."""
-        path = Path(path)
-        if not path.is_file():
-            raise RunoutError(f"run-out file {str(path)!r} does not exist")
-        rows = []
-        with path.open(newline="") as fh:
-            for i, row in enumerate(csv.reader(fh)):
-                if not row or row[0].strip().startswith("#"):
-                    continue
-                try:
-                    rows.append([float(x) for x in row])
-                except ValueError:
-                    if i == 0 and not rows:
-                        continue
-                    raise RunoutError(f"{path}: row {i + 1} is not numeric: {row!r}") from None
-        if not rows:
-            raise RunoutError(f"{path}: no data rows")
-        arr = np.array(rows)
+        arr = read_numeric_csv(path, (1, 2), RunoutError, "run-out")
         if arr.shape[1] == 1:
             return cls.from_samples(arr[:, 0])
         angle = np.deg2rad(arr[:, 0])
