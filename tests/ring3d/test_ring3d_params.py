@@ -133,8 +133,8 @@ def test_table_6_distributions_inside_ranges():
     p = load_parameters()
     normals = {"EI_z": (7.401, 0.85), "EA": (4.603e7, 5e5), "GI_p": (1.61e3, 1.61e2), "EI_r": (1.06e5, 1.06e4)}
     for key, (mu, s) in normals.items():
-        p.replace(**{key: mu - 5 * s})
-        p.replace(**{key: mu + 5 * s})
+        for v in (mu - 5 * s, mu + 5 * s):
+            assert p.replace(**{key: v}).as_dict()[key] == pytest.approx(v)   # accepted, not clipped
     for key, lo, hi in [("p0", 7.47e5, 9.13e5), ("rho_I_p", 0.23, 0.29)]:
-        p.replace(**{key: lo})
-        p.replace(**{key: hi})
+        for v in (lo, hi):
+            assert p.replace(**{key: v}).as_dict()[key] == pytest.approx(v)
