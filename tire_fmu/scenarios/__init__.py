@@ -27,6 +27,7 @@ RUNNERS = {
     "ring3d_response": "tire_fmu.ring3d.scenario:run_response",
     "ring3d_uq": "tire_fmu.ring3d.scenario:run_uq",
     "quarter_car": "tire_fmu.cosim:run_quarter_car",
+    "lsu_uq": "tire_fmu.lsu_uq:run",
 }
 
 REPO_SCENARIOS = Path(__file__).resolve().parents[2] / "scenarios"
