@@ -187,8 +187,9 @@ def test_studies_on_the_stand_in(spec, tmp_path):
 
 
 def test_pcm_indep_candidate_origin_option_and_conditioning(spec):
-    """The germ mean of RRoc's Jacobi germ lies 0.012 from a root of its 6th-order polynomial: with the origin
-    in the candidate grid (library default) PCM-Indep picks near-duplicate points and A is ill-conditioned."""
+    """The germ mean of RRoc's Jacobi germ lies 0.012 from a root of its 6th-order polynomial: adding it to the
+    candidate grid would give near-duplicate points and an ill-conditioned A (condition number 4.7e4 measured
+    with it, 721 without), so the library leaves such a mean out; both settings then give the same design."""
     basis = None
     conds = {}
     for inc in (True, False):
@@ -199,8 +200,6 @@ def test_pcm_indep_candidate_origin_option_and_conditioning(spec):
         assert z.shape == (21, 2)
         basis = basis or uq.OrthonormalBasis(p.joint.germs, 5)
         conds[inc] = np.linalg.cond(basis.design_matrix(z))
-        has_mean = np.any(np.isclose(z[:, 1], p.joint.germs[1].mean, atol=1e-12))
-        assert has_mean == inc
-    # measured: 4.68e4 with the origin, 721 without
-    assert conds[True] == pytest.approx(4.678e4, rel=0.01)
+        assert not np.any(np.isclose(z[:, 1], p.joint.germs[1].mean, atol=1e-12))
+    assert conds[True] == pytest.approx(721.2, rel=0.01)
     assert conds[False] == pytest.approx(721.2, rel=0.01)

@@ -87,8 +87,11 @@ def test_fmu_sweep_through_the_cli(fmu_sweep):
         x, y = r["inputs"], r["outputs"]
         assert y["RFV1H_N"] / x["RRoc1H_mm"] == pytest.approx(207.7, rel=0.03)
         assert y["RFV1H_N"] < y["RFV_N"] < 250.0 * x["RRoc_mm"]
-    # the order-2 expansion's mean sits near the value at the mean point (RFV at F_z = 3921.5 N, RRoc = 0.3207 mm)
-    mean_pt = next(r for r in recs if r["inputs"]["Fz_N"] == 3921.5 and r["inputs"]["RRoc_mm"] == 0.3207)
+    # the order-2 expansion's mean sits near the value at the design point closest to the mean inputs
+    # (F_z = 3921.5 N, RRoc = 0.3207 mm; the germ mean itself is not a candidate when it nearly coincides
+    # with a root, see tire_fmu/uq/collocation.py)
+    mean_pt = min(recs, key=lambda r: abs(r["inputs"]["Fz_N"] - 3921.5) / 86.856
+                  + abs(r["inputs"]["RRoc_mm"] - 0.3207) / 0.0877)
     assert s["RFV_mean_N"] == pytest.approx(mean_pt["outputs"]["RFV_N"], rel=0.1)
     assert 10.0 < s["RFV_std_N"] < 30.0
     # F_z barely matters for the RFV (Sec. 7.4.3): Sobol index of F_z < 1 %

@@ -43,9 +43,16 @@ def test_candidate_counts_eq_5_141(p):
     expect = (p + 1) ** 2 if p % 2 == 0 else (p + 2) ** 2
     assert uq.tensor_candidates(joint, p, include_origin=True).shape == (expect, 2)
     assert uq.tensor_candidates(joint, p, include_origin=False).shape == ((p + 1) ** 2, 2)
-    # non-symmetric germ: the mean is never a root
-    joint = uq.JointDistribution([uq.Gamma(2.0), uq.Beta(2.0, 5.0)])
-    assert uq.tensor_candidates(joint, p, include_origin=True).shape == ((p + 2) ** 2, 2)
+    # non-symmetric germs: the mean is never a root; it is added unless it falls within a quarter of the
+    # smallest root spacing of a root (it would duplicate that root and spoil the conditioning)
+    dists = [uq.Gamma(2.0), uq.Beta(2.0, 5.0)]
+    joint = uq.JointDistribution(dists)
+    sizes = []
+    for d in dists:
+        r = np.sort(d.germ.roots(p + 1))
+        spacing = np.min(np.diff(r)) if len(r) > 1 else 1.0
+        sizes.append(p + 2 if np.min(np.abs(r - d.germ.mean)) > 0.25 * spacing else p + 1)
+    assert uq.tensor_candidates(joint, p, include_origin=True).shape == (sizes[0] * sizes[1], 2)
 
 
 def test_chapter_6_configuration():

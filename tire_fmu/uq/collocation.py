@@ -18,7 +18,8 @@ the model (Sec. 5.3.1).  Methods:
 PCM-Indep algorithm used here
 -----------------------------
 1. Per germ, take the ``p + 1`` roots of its order-(p+1) orthonormal polynomial and add the germ mean
-   ("origin") unless it already is a root (``include_origin=True``, the default).
+   ("origin") unless it is a root or within a quarter of the smallest root spacing of one
+   (``include_origin=True``, the default).
 2. Form the full tensor grid of these 1-D sets: the candidate set of Eq. (5.141).
 3. Sort the candidates by decreasing joint germ density (log-densities rounded to 1e-9 so that
    symmetric points tie exactly).  Ties are broken by increasing standardised distance from the germ
@@ -150,9 +151,14 @@ def _root_sets(germs: Sequence[Germ], order: int, include_origin: bool) -> list[
     sets = []
     for g in germs:
         r = g.roots(order + 1)  # roots of the (p+1)-order polynomial (Sec. 5.3.2, item 3)
-        if include_origin:  # the origin of Eq. (5.141), taken as the germ mean, unless already a root
+        if include_origin:  # the origin of Eq. (5.141), taken as the germ mean, unless it is (nearly) a root
             m = g.mean
-            if np.min(np.abs(r - m)) > 1e-9 * (1.0 + abs(m)):
+            # A mean within a quarter of the smallest root spacing of a root would duplicate that root: for
+            # the beta germs of Ch. 7 (Table 7.2) it falls 0.012 from a root and the PCM-Indep matrix then
+            # has a condition number of 4.7e4 instead of 7e2.  For symmetric germs the mean is either a root
+            # (even p) or half-way between two roots (odd p), so the Ch. 6 count of (p+2)^n is unchanged.
+            spacing = float(np.min(np.diff(np.sort(r)))) if len(r) > 1 else 1.0
+            if np.min(np.abs(r - m)) > 0.25 * spacing:
                 r = np.sort(np.append(r, m))
         sets.append(r)
     return sets
