@@ -6,11 +6,10 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.stats import gaussian_kde
 
 from ._rng import SeedLike, as_generator
 from .distributions import InputMapping, JointDistribution
-from .pce import MapFn, evaluate_model
+from .pce import MapFn, evaluate_model, kde_on_grid
 
 __all__ = ["MonteCarloResult", "monte_carlo"]
 
@@ -64,13 +63,7 @@ class MonteCarloResult:
         density : numpy.ndarray, shape (m,)
         """
         s = self.outputs.reshape(self.n_samples, -1)[:, output]
-        kde = gaussian_kde(s, bw_method=bw_method)
-        if y is None:
-            lo, hi = float(s.min()), float(s.max())
-            pad = 0.1 * (hi - lo if hi > lo else 1.0)
-            y = np.linspace(lo - pad, hi + pad, n_grid)
-        y = np.asarray(y, dtype=float)
-        return y, kde(y)
+        return kde_on_grid(s, y, n_grid, bw_method)
 
 
 def monte_carlo(model: Callable, joint: JointDistribution, n_samples: int, seed: SeedLike, *,

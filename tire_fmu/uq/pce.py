@@ -331,13 +331,7 @@ class PolynomialChaosExpansion:
             Density (1/output unit).
         """
         s = np.asarray(self.sample(n_samples, seed)).reshape(n_samples, -1)[:, output]
-        kde = gaussian_kde(s, bw_method=bw_method)
-        if y is None:
-            lo, hi = float(s.min()), float(s.max())
-            pad = 0.1 * (hi - lo if hi > lo else 1.0)
-            y = np.linspace(lo - pad, hi + pad, n_grid)
-        y = np.asarray(y, dtype=float)
-        return y, kde(y)
+        return kde_on_grid(s, y, n_grid, bw_method)
 
     # -- Sobol indices -------------------------------------------------------------
     def _partial_variance(self, mask_terms: np.ndarray) -> np.ndarray:
@@ -601,3 +595,18 @@ def fit_pce(model: Callable, joint: JointDistribution, order: int, method: str =
         vh, _ = run(zh)
         pce.holdout_points, pce.holdout_values = zh, vh
     return pce
+
+
+def kde_on_grid(samples: np.ndarray, y: np.ndarray | None, n_grid: int, bw_method) -> tuple[np.ndarray, np.ndarray]:
+    """Gaussian kernel density of ``samples`` (shape (m,)) on ``y``, or on a grid padded 10 % around the sample.
+
+    Returns:
+        (y, density), each shape (n_grid,) or the shape of ``y``.
+    """
+    kde = gaussian_kde(samples, bw_method=bw_method)
+    if y is None:
+        lo, hi = float(samples.min()), float(samples.max())
+        pad = 0.1 * (hi - lo if hi > lo else 1.0)
+        y = np.linspace(lo - pad, hi + pad, n_grid)
+    y = np.asarray(y, dtype=float)
+    return y, kde(y)
