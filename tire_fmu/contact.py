@@ -303,16 +303,22 @@ class ContactSolver:
         # warm start: previous displacements on the (possibly different) band
         y_band = np.zeros((nb, 3))
         if self._warm is not None:
+            # bands are centred on node 0: band i of size 2m+1 is node i - m, so the previous band maps by
+            # an index offset
             prev_nodes, prev_y = self._warm
-            lookup = {int(k): i for i, k in enumerate(prev_nodes)}
-            for i, k in enumerate(band.tolist()):
-                j = lookup.get(k)
-                if j is not None:
-                    y_band[i] = prev_y[j]
+            off = (len(prev_nodes) - nb) // 2
+            lo, hi = max(0, -off), min(nb, len(prev_nodes) - off)
+            y_band[lo:hi] = prev_y[lo + off:hi + off]
         all_b = np.arange(nb)
-        _, us, _, _, _, _, _ = self._forces(band, y_band, R_l, z_band, False)
         h_t = self.params.h0 + self.tread_offset[band]
-        active = us < h_t
+        active = None
+        us = None
+        if self._warm is not None and self._lu is not None and self._lu[0][0] == nb:
+            # warm start on the same band: begin with the last contact set (verified after convergence)
+            active = np.frombuffer(self._lu[0][1], dtype=bool).copy()
+        if active is None:
+            _, us, _, _, _, _, _ = self._forces(band, y_band, R_l, z_band, False)
+            active = us < h_t
         if not active.any() and self._warm is not None:
             # the warm state may be far from this input (e.g. a jump in R_l): restart from the undeformed ring
             y_band[:] = 0.0
@@ -320,6 +326,8 @@ class ContactSolver:
             _, us, _, _, _, _, _ = self._forces(band, y_band, R_l, z_band, False)
             active = us < h_t
         if self._warm is None or not y_band.any():
+            if us is None:
+                _, us, _, _, _, _, _ = self._forces(band, y_band, R_l, z_band, False)
             # cold start: the flexible ring flattens, so the contact is much shorter than the chord of the
             # undeformed circle; start with the nodes that penetrate deeper than 3/4 of the deepest one
             # (about the final set on a flat road), the active-set loop below settles the edges
