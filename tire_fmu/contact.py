@@ -161,6 +161,7 @@ class ContactSolver:
         self._block_cache: dict[int, np.ndarray] = {}
         self._bd_index: dict[int, tuple[np.ndarray, np.ndarray]] = {}
         self._lu = None                                               # (contact-set key, LU factors)
+        self._last_road = None                                        # (road heights, tread heights) of the band
 
     # ---- configuration --------------------------------------------------------------------------------
     def set_tread_offset(self, offset: np.ndarray) -> None:
@@ -175,13 +176,14 @@ class ContactSolver:
         """Forget the previous solution and factorisation (next solve starts cold)."""
         self._warm = None
         self._lu = None
+        self._last_road = None
 
     def warm_state(self):
         """Everything a solve depends on besides its inputs (for bit-identical state save/restore)."""
-        return (self._warm, self._lu)
+        return (self._warm, self._lu, self._last_road)
 
     def set_warm_state(self, state) -> None:
-        self._warm, self._lu = state
+        self._warm, self._lu, self._last_road = state
 
     def _blockdiag_index(self, n: int):
         idx = self._bd_index.get(n)
@@ -311,10 +313,14 @@ class ContactSolver:
             y_band[lo:hi] = prev_y[lo + off:hi + off]
         all_b = np.arange(nb)
         h_t = self.params.h0 + self.tread_offset[band]
+        same_road = (self._last_road is not None and np.array_equal(self._last_road[0], z_band)
+                     and np.array_equal(self._last_road[1], h_t))
+        self._last_road = (z_band, h_t)
         active = None
         us = None
-        if self._warm is not None and self._lu is not None and self._lu[0][0] == nb:
-            # warm start on the same band: begin with the last contact set (verified after convergence)
+        if self._warm is not None and self._lu is not None and self._lu[0][0] == nb and same_road:
+            # warm start on the same band and road: begin with the last contact set (verified after
+            # convergence); when the road moved under the band the warm displacements predict it better
             active = np.frombuffer(self._lu[0][1], dtype=bool).copy()
         if active is None:
             _, us, _, _, _, _, _ = self._forces(band, y_band, R_l, z_band, False)
