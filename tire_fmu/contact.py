@@ -162,6 +162,7 @@ class ContactSolver:
         self._bd_index: dict[int, tuple[np.ndarray, np.ndarray]] = {}
         self._lu = None                                               # (contact-set key, LU factors)
         self._last_road = None                                        # (road heights, tread heights) of the band
+        self._set_blocks: dict = {}                                   # contact set -> (T_aa, T_ba)
 
     # ---- configuration --------------------------------------------------------------------------------
     def set_tread_offset(self, offset: np.ndarray) -> None:
@@ -247,6 +248,25 @@ class ContactSolver:
         D[:, 0, 2] += -sb * Fn - cb * Ft
         D[:, 1, 2] += cb * Fn - sb * Ft
         return q, us, vs, Fn, Ft, ce, se, D
+
+    def _q_fast(self, geom, y):
+        """Generalised forces only (same expressions as :meth:`_forces`), for the chord iterations."""
+        phi, xB, zB, h_t = geom
+        u, v, beta = y[:, 0], y[:, 1], y[:, 2]
+        cb, sb = np.cos(beta), np.sin(beta)
+        eta = phi + beta
+        ce, se = np.cos(eta), np.sin(eta)
+        Ru = self.R + u
+        us = xB * se + zB * ce - Ru * cb - v * sb
+        vs = Ru * sb - v * cb + xB * ce - zB * se
+        Fn = self.k_E * (us - h_t)
+        S = self.mu * np.maximum(-Fn, 0.0) + 1e-3
+        Ft = S * np.tanh(self.k_G * vs / S)
+        q = np.empty((len(u), 3))
+        q[:, 0] = cb * Fn - sb * Ft
+        q[:, 1] = sb * Fn + cb * Ft
+        q[:, 2] = us * Ft
+        return q
 
     # ---- solve ----------------------------------------------------------------------------------------
     def footprint_half_width(self, R_l: float, z_max: float = 0.0) -> float:
@@ -350,20 +370,28 @@ class ContactSolver:
         q_act = None
         for _outer in range(ACTIVE_SET_MAX_ITER):
             a = all_b[active]
-            rows = (3 * a[:, None] + np.arange(3)[None, :]).reshape(-1)
-            T_aa = T_bb[np.ix_(rows, rows)]
+            set_key = (nb, active.tobytes())
+            blocks = self._set_blocks.get(set_key)
+            if blocks is None:
+                # compliance blocks of this contact set (a pure function of the set: cached, bounded)
+                rows = (3 * a[:, None] + np.arange(3)[None, :]).reshape(-1)
+                blocks = (T_bb[np.ix_(rows, rows)], np.ascontiguousarray(T_bb[:, rows]))
+                if len(self._set_blocks) >= 16:
+                    self._set_blocks.pop(next(iter(self._set_blocks)))
+                self._set_blocks[set_key] = blocks
+            T_aa, T_ba = blocks
             ya = y_band[a].copy()
             za = z_band[a]
             idx_a = band[a]
             converged = False
             na3 = 3 * len(a)
-            eye = np.eye(na3)
             # Reuse the factorised Jacobian of the last solve while the contact set is unchanged (chord
             # iterations, linear convergence at a few microseconds each); re-factorise when the contraction
             # is slow.  A fresh factorisation gives a full Newton step.
-            set_key = (nb, active.tobytes())
             lu = self._lu[1] if (self._lu is not None and self._lu[0] == set_key) else None
             prev_norm = None
+            phi_a = self.phi[idx_a]
+            geom = (phi_a, self.R_e * phi_a, R_l - za, self.params.h0 + self.tread_offset[idx_a])
             for _it in range(NEWTON_MAX_ITER):
                 if lu is None:
                     q, us_a, vs_a, Fn, Ft, ce, se, D = self._forces(idx_a, ya, R_l, za, True)
@@ -371,19 +399,19 @@ class ContactSolver:
                     bi = self._blockdiag_index(len(a))
                     Dfull[bi] = D.reshape(-1)
                     # LAPACK directly: scipy.linalg.lu_factor/lu_solve wrappers cost ~40 us per call here
-                    lu_m, piv, info = dgetrf(eye - T_aa @ Dfull)
+                    lu_m, piv, info = dgetrf(np.eye(na3) - T_aa @ Dfull)
                     if info != 0:
                         raise ContactError(f"singular contact Jacobian (R_l = {R_l:.6f} m)")
                     lu = (lu_m, piv)
                     fresh = True
                 else:
-                    q, us_a, vs_a, Fn, Ft, ce, se = self._forces(idx_a, ya, R_l, za, False)
+                    q = self._q_fast(geom, ya)
                     fresh = False
                 r = ya.reshape(-1) - T_aa @ q.reshape(-1)
                 step, info = dgetrs(lu[0], lu[1], -r)
                 ya = ya + step.reshape(-1, 3)
                 total_newton += 1
-                norm = float(np.max(np.abs(step)))
+                norm = float(np.abs(step).max())
                 if fresh:
                     # quadratic convergence: after a Newton step below NEWTON_ACCEPT the remaining error
                     # is of the order of its square (< 1e-15 m)
@@ -407,8 +435,7 @@ class ContactSolver:
             q, us_a, vs_a, Fn, Ft, ce, se = self._forces(idx_a, ya, R_l, za, False)
             q_act = q
             # displacements at all band nodes from the active loads
-            cols = rows
-            y_band = (T_bb[:, cols] @ q.reshape(-1)).reshape(nb, 3)
+            y_band = (T_ba @ q.reshape(-1)).reshape(nb, 3)
             _, us_b, _, _, _, _, _ = self._forces(band, y_band, R_l, z_band, False)
             # hysteresis (1e-10 m of gap, 1e-6 N of tension) so that a node exactly at the edge does not
             # flip forever; both are far below any output resolution
