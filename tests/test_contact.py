@@ -102,15 +102,16 @@ def test_analytic_jacobian_matches_finite_differences(params):
     y = rng.normal(scale=[1e-3, 1e-4, 1e-3], size=(3, 3))
     z = np.array([0.001, 0.0, -0.002])
     R_l = 0.31
-    q0, *_, D = solver._forces(idx, y, R_l, z, True)
+    geom = solver._geometry(idx, R_l, z)
+    q0, *_, D = solver._forces(geom, y, True)
     eps = 1e-7
     for j in range(3):
         yp = y.copy()
         yp[:, j] += eps
         ym = y.copy()
         ym[:, j] -= eps
-        qp = solver._forces(idx, yp, R_l, z, False)[0]
-        qm = solver._forces(idx, ym, R_l, z, False)[0]
+        qp = solver._forces(geom, yp, False)[0]
+        qm = solver._forces(geom, ym, False)[0]
         fd = (qp - qm) / (2 * eps)
         assert np.allclose(D[:, :, j], fd, rtol=1e-6, atol=1e-3)
 

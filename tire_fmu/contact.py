@@ -199,24 +199,37 @@ class ContactSolver:
         return idx
 
     # ---- kinematics of the tread -------------------------------------------------------------------
-    def _tread_state(self, idx, y, R_l, z_w):
-        """Tread deformation and generalised forces at nodes ``idx`` with ring state y (n,3)."""
+    def _geometry(self, idx, R_l, z_w):
+        """Per-node constants of the compatibility equations at nodes ``idx`` (computed once per set).
+
+        Returns (phi, x_B, z_B, h_t): node angles, road contact point x_B = R_e phi (Eq. 3.94, printed
+        "R_e Omega", a typo), z_B = R_l - z_w (Eq. 3.95) and tread thickness h0 + lambda_R (Eq. 4.119).
+        """
         phi = self.phi[idx]
+        return phi, self.R_e * phi, R_l - z_w, self.params.h0 + self.tread_offset[idx]
+
+    def _tread_state(self, geom, y):
+        """Tread deformation (u_s, v_s), Eqs. (3.96)-(3.97), for ring state y (n, 3) on geometry ``geom``."""
+        phi, xB, zB, _h = geom
         u, v, beta = y[:, 0], y[:, 1], y[:, 2]
         eta = phi + beta                                         # Eq. (3.89)
         cb, sb = np.cos(beta), np.sin(beta)
         ce, se = np.cos(eta), np.sin(eta)
-        xB = self.R_e * phi                                      # Eq. (3.94)
-        zB = R_l - z_w                                           # Eq. (3.95)
         Ru = self.R + u
         us = -Ru * cb - v * sb + xB * se + zB * ce               # Eq. (3.96)
         vs = Ru * sb - v * cb + xB * ce - zB * se                # Eq. (3.97)
-        return phi, cb, sb, ce, se, us, vs
+        return cb, sb, ce, se, us, vs
 
-    def _forces(self, idx, y, R_l, z_w, with_jacobian):
-        phi, cb, sb, ce, se, us, vs = self._tread_state(idx, y, R_l, z_w)
-        h_t = self.params.h0 + self.tread_offset[idx]
-        Fn = self.k_E * (us - h_t)                               # Eq. (3.98) / (4.119)
+    def _forces(self, geom, y, with_jacobian):
+        """Tread forces and generalised forces (F_u, F_v, M) per node, and optionally their Jacobian.
+
+        Args:
+            geom: from :meth:`_geometry`.
+            y: ring displacements (u [m], v [m], beta [rad]) at those nodes, shape (n, 3).
+            with_jacobian: also return D = dq/dy, shape (n, 3, 3).
+        """
+        cb, sb, ce, se, us, vs = self._tread_state(geom, y)
+        Fn = self.k_E * (us - geom[3])                           # Eq. (3.98) / (4.119)
         # Eq. (3.99) F_ts = k_Gs v_s, limited by Coulomb friction |F_ts| <= mu |F_ns| through a smooth
         # saturation F_ts = S tanh(k_Gs v_s / S), S = mu max(-F_ns, 0) + 1 mN.  The thesis assumes full
         # adhesion; then a node that touches down is at once sheared to x_B = R_e phi and the force-
@@ -228,7 +241,7 @@ class ContactSolver:
         g = self.k_G * vs / S
         th = np.tanh(g)
         Ft = S * th
-        q = np.empty((len(idx), 3))
+        q = np.empty((len(us), 3))
         q[:, 0] = cb * Fn - sb * Ft                              # Eq. (3.100)
         q[:, 1] = sb * Fn + cb * Ft
         q[:, 2] = us * Ft
@@ -241,32 +254,13 @@ class ContactSolver:
         dFn = self.k_E * dus
         dS = np.where(Fn < 0.0, -self.mu, 0.0)[:, None] * dFn
         dFt = (self.k_G * sech2)[:, None] * dvs + (th - g * sech2)[:, None] * dS
-        D = np.empty((len(idx), 3, 3))
+        D = np.empty((len(us), 3, 3))
         D[:, 0, :] = cb[:, None] * dFn - sb[:, None] * dFt
         D[:, 1, :] = sb[:, None] * dFn + cb[:, None] * dFt
         D[:, 2, :] = Ft[:, None] * dus + us[:, None] * dFt
         D[:, 0, 2] += -sb * Fn - cb * Ft
         D[:, 1, 2] += cb * Fn - sb * Ft
         return q, us, vs, Fn, Ft, ce, se, D
-
-    def _q_fast(self, geom, y):
-        """Generalised forces only (same expressions as :meth:`_forces`), for the chord iterations."""
-        phi, xB, zB, h_t = geom
-        u, v, beta = y[:, 0], y[:, 1], y[:, 2]
-        cb, sb = np.cos(beta), np.sin(beta)
-        eta = phi + beta
-        ce, se = np.cos(eta), np.sin(eta)
-        Ru = self.R + u
-        us = xB * se + zB * ce - Ru * cb - v * sb
-        vs = Ru * sb - v * cb + xB * ce - zB * se
-        Fn = self.k_E * (us - h_t)
-        S = self.mu * np.maximum(-Fn, 0.0) + 1e-3
-        Ft = S * np.tanh(self.k_G * vs / S)
-        q = np.empty((len(u), 3))
-        q[:, 0] = cb * Fn - sb * Ft
-        q[:, 1] = sb * Fn + cb * Ft
-        q[:, 2] = us * Ft
-        return q
 
     # ---- solve ----------------------------------------------------------------------------------------
     def footprint_half_width(self, R_l: float, z_max: float = 0.0) -> float:
@@ -332,7 +326,8 @@ class ContactSolver:
             lo, hi = max(0, -off), min(nb, len(prev_nodes) - off)
             y_band[lo:hi] = prev_y[lo + off:hi + off]
         all_b = np.arange(nb)
-        h_t = self.params.h0 + self.tread_offset[band]
+        geom_b = self._geometry(band, R_l, z_band)
+        h_t = geom_b[3]
         same_road = (self._last_road is not None and np.array_equal(self._last_road[0], z_band)
                      and np.array_equal(self._last_road[1], h_t))
         self._last_road = (z_band, h_t)
@@ -343,17 +338,17 @@ class ContactSolver:
             # convergence); when the road moved under the band the warm displacements predict it better
             active = np.frombuffer(self._lu[0][1], dtype=bool).copy()
         if active is None:
-            _, us, _, _, _, _, _ = self._forces(band, y_band, R_l, z_band, False)
+            us = self._forces(geom_b, y_band, False)[1]
             active = us < h_t
         if not active.any() and self._warm is not None:
             # the warm state may be far from this input (e.g. a jump in R_l): restart from the undeformed ring
             y_band[:] = 0.0
             self._lu = None
-            _, us, _, _, _, _, _ = self._forces(band, y_band, R_l, z_band, False)
+            us = self._forces(geom_b, y_band, False)[1]
             active = us < h_t
         if self._warm is None or not y_band.any():
             if us is None:
-                _, us, _, _, _, _, _ = self._forces(band, y_band, R_l, z_band, False)
+                us = self._forces(geom_b, y_band, False)[1]
             # cold start: the flexible ring flattens, so the contact is much shorter than the chord of the
             # undeformed circle; start with the nodes that penetrate deeper than 3/4 of the deepest one
             # (about the final set on a flat road), the active-set loop below settles the edges
@@ -381,8 +376,6 @@ class ContactSolver:
                 self._set_blocks[set_key] = blocks
             T_aa, T_ba = blocks
             ya = y_band[a].copy()
-            za = z_band[a]
-            idx_a = band[a]
             converged = False
             na3 = 3 * len(a)
             # Reuse the factorised Jacobian of the last solve while the contact set is unchanged (chord
@@ -390,11 +383,10 @@ class ContactSolver:
             # is slow.  A fresh factorisation gives a full Newton step.
             lu = self._lu[1] if (self._lu is not None and self._lu[0] == set_key) else None
             prev_norm = None
-            phi_a = self.phi[idx_a]
-            geom = (phi_a, self.R_e * phi_a, R_l - za, self.params.h0 + self.tread_offset[idx_a])
+            geom = tuple(g[a] for g in geom_b)
             for _it in range(NEWTON_MAX_ITER):
                 if lu is None:
-                    q, us_a, vs_a, Fn, Ft, ce, se, D = self._forces(idx_a, ya, R_l, za, True)
+                    q, us_a, vs_a, Fn, Ft, ce, se, D = self._forces(geom, ya, True)
                     Dfull = np.zeros((na3, na3))
                     bi = self._blockdiag_index(len(a))
                     Dfull[bi] = D.reshape(-1)
@@ -405,7 +397,7 @@ class ContactSolver:
                     lu = (lu_m, piv)
                     fresh = True
                 else:
-                    q = self._q_fast(geom, ya)
+                    q = self._forces(geom, ya, False)[0]
                     fresh = False
                 r = ya.reshape(-1) - T_aa @ q.reshape(-1)
                 step, info = dgetrs(lu[0], lu[1], -r)
@@ -432,11 +424,11 @@ class ContactSolver:
             if not converged:
                 raise ContactError(f"contact Newton iteration did not converge in {NEWTON_MAX_ITER} steps "
                                    f"(R_l = {R_l:.6f} m, {len(a)} contact nodes)")
-            q, us_a, vs_a, Fn, Ft, ce, se = self._forces(idx_a, ya, R_l, za, False)
+            q, us_a, vs_a, Fn, Ft, ce, se = self._forces(geom, ya, False)
             q_act = q
             # displacements at all band nodes from the active loads
             y_band = (T_ba @ q.reshape(-1)).reshape(nb, 3)
-            _, us_b, _, _, _, _, _ = self._forces(band, y_band, R_l, z_band, False)
+            us_b = self._forces(geom_b, y_band, False)[1]
             # hysteresis (1e-10 m of gap, 1e-6 N of tension) so that a node exactly at the edge does not
             # flip forever; both are far below any output resolution
             gap = us_b - h_t
