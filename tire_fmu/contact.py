@@ -362,7 +362,6 @@ class ContactSolver:
         total_newton = 0
         seen = {active.tobytes()}
         accept_next = False
-        q_act = None
         for _outer in range(ACTIVE_SET_MAX_ITER):
             a = all_b[active]
             set_key = (nb, active.tobytes())
@@ -425,7 +424,6 @@ class ContactSolver:
                 raise ContactError(f"contact Newton iteration did not converge in {NEWTON_MAX_ITER} steps "
                                    f"(R_l = {R_l:.6f} m, {len(a)} contact nodes)")
             q, us_a, vs_a, Fn, Ft, ce, se = self._forces(geom, ya, False)
-            q_act = q
             # displacements at all band nodes from the active loads
             y_band = (T_ba @ q.reshape(-1)).reshape(nb, 3)
             us_b = self._forces(geom_b, y_band, False)[1]

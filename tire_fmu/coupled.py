@@ -479,17 +479,14 @@ class CoupledTireModel:
             axle_z = p.R + p.h0
         v = self._check_inputs(road_height, axle_x, axle_z, speed, drive_torque)
         lift = v["road_height"] if self.preview is None else 0.0
-        self._check_penetration(v["axle_z"] - lift - self.road.max_height() * 0, "axle_z", axle_z)
+        self._check_penetration(v["axle_z"] - lift, "axle_z", axle_z)
         self.t = float(time)
         self.s = 0.0                                   # road coordinate under the axle
         self.psi_a = 0.0                               # rim rotation angle
         self.inputs = v
-        self.prev_inputs = dict(v)
         self.in_time = self.t
         self.axle_vx = 0.0
         self.axle_vz = 0.0
-        self.x_a0 = v["axle_x"]
-        self.z_a0 = v["axle_z"]
         if self.preview is not None:
             self.preview = _PreviewRoad()
             self.preview.add(self.config.preview_distance, v["road_height"], 0.0)
@@ -538,7 +535,6 @@ class CoupledTireModel:
         self.y_prev = self.y.copy()
         self.t_prev = self.t
         self.s_prev = self.s
-        self.psi_prev = self.psi_a
         self._last_contact = c
         self._last_contact_prev = c
         self._initialised = True
@@ -635,7 +631,6 @@ class CoupledTireModel:
         self.y_prev = self.y
         self.t_prev = self.t
         self.s_prev = self.s
-        self.psi_prev = self.psi_a
         self._last_contact_prev = c
         y_new = self.y + dy
         if c.n == 0:
@@ -681,7 +676,6 @@ class CoupledTireModel:
                 dti = t0 - self.in_time
                 self.axle_vx = (v["axle_x"] - self.inputs["axle_x"]) / dti
                 self.axle_vz = (v["axle_z"] - self.inputs["axle_z"]) / dti
-                self.prev_inputs = self.inputs
                 if self._first_motion:
                     # the static state of initialise() assumed a steady axle: the belt moves with the
                     # axle at the velocity the first two input samples show (no start-up kick when a
@@ -737,9 +731,9 @@ class CoupledTireModel:
                            Fz_contact=float((1 - w) * c0.Fz + w * c1.Fz), Fx_contact=float(Fcx + Fs),
                            n_contact=int(c1.n))
 
-    _STATE_KEYS = ("t", "s", "psi_a", "inputs", "prev_inputs", "in_time", "axle_vx", "axle_vz", "y", "y_prev",
-                   "t_prev", "s_prev", "psi_prev", "_last_contact", "_last_contact_prev", "_out_t",
-                   "_initialised", "x_a0", "z_a0", "_first_motion")
+    _STATE_KEYS = ("t", "s", "psi_a", "inputs", "in_time", "axle_vx", "axle_vz", "y", "y_prev",
+                   "t_prev", "s_prev", "_last_contact", "_last_contact_prev", "_out_t",
+                   "_initialised", "_first_motion")
 
     def _light_snapshot(self):
         # state attributes are replaced, never mutated in place, so references suffice for a rollback
