@@ -3,7 +3,8 @@
 ``data/contact_reference.json`` holds the results of :func:`sequence` computed with the pre-port numpy/LAPACK
 solver (main at e2360b2 -- the physics with the centrifugal hoop tension -- plus the random road of 7d8c00f): flat-road solves warm-started along a deflection sweep, cold and warm solves of a
 rolling ring, a cleat rolling through the footprint on a drum, a seeded rough road and a rotating run-out.
-The compiled solve must reproduce them to 1e-9 (relative to the vertical force), with the same contact sets.
+The compiled solve must reproduce them to 1e-9 (forces relative to the vertical force, displacements relative
+to their largest value), with the same contact sets.
 Regenerate only deliberately: ``python tests/physics/test_contact_reference.py OUT.json``.
 """
 
@@ -73,7 +74,12 @@ def test_compiled_contact_reproduces_the_numpy_solver():
             assert abs(a[k] - b[k]) <= tol, (k, a[k], b[k])
         for k in ("p_sigma", "p_tau"):
             assert np.allclose(b[k], a[k], rtol=0, atol=1e-9 * scale)
-        assert np.allclose(b["ring"], a["ring"], rtol=0, atol=1e-12)
+        if a["ring"]:
+            # the displacements (u, v, beta) to 1e-9 of the largest of each kind.  Not tighter: Newton stops at an
+            # estimated error of 1e-12 m, so two iteration paths to the same solution (the warm start from the
+            # last contact set, issue 13) meet only to a few 1e-12 m (measured 4.8e-12 m, 1.7e-10 relative)
+            ra, rb = np.reshape(a["ring"], (-1, 3)), np.reshape(b["ring"], (-1, 3))
+            assert np.all(np.abs(rb - ra) <= 1e-9 * np.abs(ra).max(axis=0))
         assert abs(a["gap"] - b["gap"]) <= 1e-12
 
 

@@ -58,7 +58,7 @@ from ._jit import LAPACK_INT
 from .contact_kernel import (ACTIVE_SET_MAX_ITER, N_RESULTS, N_STATE, OUT_B, OUT_FN, OUT_FT, OUT_PS, OUT_PT, OUT_U,
                              RESULT_DETAIL, RESULT_FX, RESULT_FZ, RESULT_GAP, RESULT_ITERATIONS, RESULT_LENGTH,
                              RESULT_MY, RESULT_NA, RESULT_STATUS, STATE_HAS_KEY, STATE_HAS_WARM, STATE_HAVE_LU,
-                             STATE_KEY_NB, STATE_ROAD_NB, STATE_WARM_NB, STATUS_CLEAR, STATUS_NEWTON_FAILED,
+                             STATE_KEY_NB, STATE_WARM_NB, STATUS_CLEAR, STATUS_NEWTON_FAILED,
                              STATUS_NOT_FINITE, STATUS_SETTLED, STATUS_SINGULAR, band_half_width, solve_kernel)
 from .contact_newton import ComplianceBlocks, ContactError
 from .flexible_ring import RingCompliance
@@ -177,13 +177,11 @@ class ContactSolver:
         self._blocks = ComplianceBlocks(self.compliance)
         self._consts = self.tread.constants()
         self._geo = np.array([self.R_e, params.h0, float(N)])
-        # the kernel's state (warm start, factorised set, last road) and outputs, sized for the widest band
+        # the kernel's state (warm start, factorised set) and outputs, sized for the widest band
         nb_max = 2 * (N // 4 + 2) + 1
         self._st = np.zeros(N_STATE, dtype=np.int64)
         self._warm_y = np.zeros((nb_max, 3))
         self._key_mask = np.zeros(nb_max, dtype=np.bool_)
-        self._road_z = np.zeros(nb_max)
-        self._road_ht = np.zeros(nb_max)
         self._lu_piv = np.zeros(3 * nb_max, dtype=LAPACK_INT)
         self._lu_taa = np.zeros(0)
         self._lu_m = np.zeros(0)
@@ -224,12 +222,11 @@ class ContactSolver:
         n3 = 3 * int(np.count_nonzero(self._key_mask[:st[STATE_KEY_NB]])) if st[STATE_HAS_KEY] else 0
         n3_lu = n3 if st[STATE_HAVE_LU] else 0
         return (st, self._warm_y[:st[STATE_WARM_NB]].copy(), self._key_mask[:st[STATE_KEY_NB]].copy(),
-                self._lu_m[:n3_lu * n3_lu].copy(), self._lu_piv[:n3_lu].copy(),
-                self._road_z[:st[STATE_ROAD_NB]].copy(), self._road_ht[:st[STATE_ROAD_NB]].copy())
+                self._lu_m[:n3_lu * n3_lu].copy(), self._lu_piv[:n3_lu].copy())
 
     def set_warm_state(self, state) -> None:
         """Restore a state returned by :meth:`warm_state`."""
-        st, warm_y, mask, lu_m, piv, road_z, road_ht = state
+        st, warm_y, mask, lu_m, piv = state
         self._st[:] = st
         self._warm_y[:len(warm_y)] = warm_y
         self._key_mask[:len(mask)] = mask
@@ -243,16 +240,14 @@ class ContactSolver:
             self._lu_taa[:len(taa)] = taa
         self._lu_m[:len(lu_m)] = lu_m
         self._lu_piv[:len(piv)] = piv
-        self._road_z[:len(road_z)] = road_z
-        self._road_ht[:len(road_ht)] = road_ht
 
     def kernel_buffers(self) -> tuple:
         """The arrays :func:`solve_kernel` takes besides the input and the band, as they are now: (phi, tread offset,
-        tread constants, geometry, state, warm displacements, factorised set, T_aa, LU factors, pivots, last road,
-        its tread thicknesses, results, contact positions, per-node output), then the cell of the band search's
+        tread constants, geometry, state, warm displacements, factorised set, T_aa, LU factors, pivots, results,
+        contact positions, per-node output), then the cell of the band search's
         outer radius.  The LU buffers grow (:meth:`ensure_band_capacity`): ask again after that."""
         return (self.phi, self.tread_offset, self._consts, self._geo, self._st, self._warm_y, self._key_mask,
-                self._lu_taa, self._lu_m, self._lu_piv, self._road_z, self._road_ht, self._res, self._out_a,
+                self._lu_taa, self._lu_m, self._lu_piv, self._res, self._out_a,
                 self._out_node, self._r_out_cell)
 
     def ensure_band_capacity(self, band: _Band) -> None:
@@ -368,8 +363,8 @@ class ContactSolver:
         self._ensure_lu_capacity(9 * nb * nb)
         res = self._res
         solve_kernel(R_l, band.m, z, self.phi, self.tread_offset, band.T_bb, self._consts, self._geo, self._st,
-                     self._warm_y, self._key_mask, self._lu_taa, self._lu_m, self._lu_piv, self._road_z,
-                     self._road_ht, res, self._out_a, self._out_node)
+                     self._warm_y, self._key_mask, self._lu_taa, self._lu_m, self._lu_piv, res, self._out_a,
+                     self._out_node)
         status = res[RESULT_STATUS]
         if status == STATUS_SETTLED:
             return int(res[RESULT_NA])

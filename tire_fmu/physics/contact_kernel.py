@@ -24,6 +24,9 @@ ACTIVE_SET_MAX_ITER = 60
 # hysteresis of the active-set rules (1e-10 m of gap, 1e-6 N of tension), see _next_set
 _GAP_HYSTERESIS = 1e-10
 _TENSION_HYSTERESIS = 1e-6
+# a warm start keeps the last contact set except for the nodes whose tread gap at the warm displacements is beyond
+# this margin [m] (about the tread compression of an edge node): see _start
+_START_MARGIN = 3e-4
 
 # status codes of solve_kernel (res[RESULT_STATUS])
 STATUS_SETTLED, STATUS_CLEAR, STATUS_NEWTON_FAILED, STATUS_SINGULAR, STATUS_NOT_SETTLED, STATUS_NOT_FINITE = range(6)
@@ -32,8 +35,8 @@ STATUS_SETTLED, STATUS_CLEAR, STATUS_NEWTON_FAILED, STATUS_SINGULAR, STATUS_NOT_
  RESULT_SETS, RESULT_FACTORISATIONS) = range(11)
 N_RESULTS = 11
 # entries of the kernel's integer state
-STATE_HAS_WARM, STATE_WARM_NB, STATE_HAS_KEY, STATE_KEY_NB, STATE_HAVE_LU, STATE_HAS_ROAD, STATE_ROAD_NB = range(7)
-N_STATE = 7
+STATE_HAS_WARM, STATE_WARM_NB, STATE_HAS_KEY, STATE_KEY_NB, STATE_HAVE_LU = range(5)
+N_STATE = 5
 # columns of the per-node output
 OUT_FN, OUT_FT, OUT_PS, OUT_PT, OUT_U, OUT_V, OUT_B = range(7)
 
@@ -183,24 +186,7 @@ def _band_gaps(R, phi_b, x_B, z_B, h_t, y_band, gap):
 
 
 @kernel
-def _same_road(st, road_z, road_ht, z_band, h_t):
-    """True when the road and the tread under the band are those of the last solve; stores them (st updated)."""
-    nb = len(z_band)
-    same = st[STATE_HAS_ROAD] != 0 and st[STATE_ROAD_NB] == nb
-    if same:
-        for p in range(nb):
-            if road_z[p] != z_band[p] or road_ht[p] != h_t[p]:
-                same = False
-                break
-    st[STATE_HAS_ROAD] = 1
-    st[STATE_ROAD_NB] = nb
-    road_z[:nb] = z_band
-    road_ht[:nb] = h_t
-    return same
-
-
-@kernel
-def _start(R, phi_b, x_B, z_B, h_t, z_band, st, warm_y, key_mask, road_z, road_ht, y_band, active, gap):
+def _start(R, phi_b, x_B, z_B, h_t, st, warm_y, key_mask, y_band, active, gap):
     """The warm-start policy: start displacements y_band (nb, 3) and first contact set ``active`` (written).
 
     Returns False when no node touches the road (the caller reports a clear tire).
@@ -216,12 +202,22 @@ def _start(R, phi_b, x_B, z_B, h_t, z_band, st, warm_y, key_mask, road_z, road_h
         for p in range(max(0, -off), min(nb, prev_nb - off)):
             for c in range(3):
                 y_band[p, c] = warm_y[p + off, c]
-    same_road = _same_road(st, road_z, road_ht, z_band, h_t)
     have_gap = False
-    if warm and st[STATE_HAS_KEY] != 0 and st[STATE_KEY_NB] == nb and same_road:
-        # warm start on the same band and road: begin with the last contact set (verified after
-        # convergence); when the road moved under the band the warm displacements predict it better
+    if warm and st[STATE_HAS_KEY] != 0 and st[STATE_KEY_NB] == nb:
+        # warm start on the same band: the last contact set (verified after convergence, and its factorised
+        # Jacobian starts the chord iterations), but with the nodes the moved road clearly closes (gap below
+        # -_START_MARGIN at the warm displacements) or opens (above it).  The sets predicted by the gaps alone
+        # fail on a rough road, where the road moves by more than the edge nodes' compression: rough road of
+        # the benchmark, per solve in the model, 1.55 factorisations and 10.7 iterations from the gaps, 0.87 and
+        # 11.1 from the last set, 0.97 and 10.8 with the margin; the margin keeps the obstacles' predictions
+        # (0.4 LI cleat run: 65 / 95 / 70 factorisations in 525 solves)
         active[:] = key_mask[:nb]
+        _band_gaps(R, phi_b, x_B, z_B, h_t, y_band, gap)
+        for p in range(nb):
+            if gap[p] < -_START_MARGIN:
+                active[p] = True
+            elif gap[p] > _START_MARGIN:
+                active[p] = False
     else:
         _band_gaps(R, phi_b, x_B, z_B, h_t, y_band, gap)
         for p in range(nb):
@@ -382,8 +378,8 @@ def _results(R_e, phi_b, active, gap, a, na, Fn, Ft, ce, se, ya, total_newton, r
 
 
 @kernel
-def solve_kernel(R_l, m, z_band, phi, offset, T_bb, consts, geo, st, warm_y, key_mask, lu_taa, lu_m, lu_piv,
-                 road_z, road_ht, res, out_a, out_node):
+def solve_kernel(R_l, m, z_band, phi, offset, T_bb, consts, geo, st, warm_y, key_mask, lu_taa, lu_m, lu_piv, res,
+                 out_a, out_node):
     """One contact solve on the band of 2m + 1 nodes centred on node 0 (compiled, GIL released).
 
     Args:
@@ -393,11 +389,10 @@ def solve_kernel(R_l, m, z_band, phi, offset, T_bb, consts, geo, st, warm_y, key
         phi: angles of all N nodes [rad]; offset: tread run-out lambda_R [m] of all nodes (Eq. 4.119).
         T_bb: compliance among the band nodes, (3 nb, 3 nb) column-major.
         consts: tread constants (R, k_E, k_G, mu); geo: (R_e [m], h0 [m], N).
-        st: integer state (warm start, factorised set, last road; see ``STATE_HAS_WARM`` ...), updated.
+        st: integer state (warm start, factorised set; see ``STATE_HAS_WARM`` ...), updated.
         warm_y: displacements of the last solution's band, (>= nb, 3), updated.
         key_mask: the factorised set (mask over its band), updated; lu_taa, lu_m, lu_piv: its T_aa and LU
             factors (column-major, flat), updated.
-        road_z, road_ht: road heights and tread thicknesses of the last solve's band, updated.
         res: results (status, Fz, Fx_nominal, My, contact length, Newton iterations, complementarity gap,
             nodes in contact, failure detail, contact sets solved, Jacobian factorisations), written.
         out_a: band positions of the contact nodes, front to rear, written [:na].
@@ -415,7 +410,7 @@ def solve_kernel(R_l, m, z_band, phi, offset, T_bb, consts, geo, st, warm_y, key
     y_band = np.zeros((nb, 3))
     active = np.zeros(nb, dtype=np.bool_)
     gap = np.empty(nb)
-    if not _start(R, phi_b, x_B, z_B, h_t, z_band, st, warm_y, key_mask, road_z, road_ht, y_band, active, gap):
+    if not _start(R, phi_b, x_B, z_B, h_t, st, warm_y, key_mask, y_band, active, gap):
         st[STATE_HAS_WARM] = 0
         res[RESULT_STATUS] = STATUS_CLEAR
         return
