@@ -329,10 +329,10 @@ def _band_displacements(T_bb, rows, q, n3, y_band):
     yb = y_band.reshape(y_band.size)
     yb[:] = 0.0
     for j in range(n3):
-        cj = rows[j]
+        col = T_bb[:, rows[j]]               # a contiguous column (T_bb is column-major): vectorised
         qj = q[j]
         for i in range(yb.size):
-            yb[i] += T_bb[i, cj] * qj
+            yb[i] += col[i] * qj
 
 
 @kernel

@@ -191,12 +191,14 @@ def lu_solve(A, n, piv, b):
             t = b[k]
             b[k] = b[p]
             b[p] = t
-    for k in range(n):                       # L z = P b, unit lower
+    for k in range(n - 1):                   # L z = P b, unit lower
+        # the column below the diagonal as slices that start at 0: numba's LLVM vectorises this update, not
+        # the loop over range(k + 1, n) (the same operations in the same order: bit-identical results)
         bk = b[k]
-        if bk != 0.0:
-            ck = k * n
-            for i in range(k + 1, n):
-                b[i] -= A[i + ck] * bk
+        below = b[k + 1:n]
+        col = A[k * n + k + 1:(k + 1) * n]
+        for i in range(n - 1 - k):
+            below[i] -= col[i] * bk
     for k in range(n - 1, -1, -1):           # U x = z
         ck = k * n
         b[k] /= A[k + ck]
