@@ -266,7 +266,9 @@ def rough_figures(args=None) -> list[Figure]:
     from ..simulation.fmu_cache import shared_runner
 
     runner = shared_runner()
-    repeat = _repeat(args, 2, 4)
+    # 6 interleaved pairs: one pair costs about 0.25 s, and the best of 4 still caught a busy moment on a shared
+    # machine (figures scattered by 20 % between runs of the same build)
+    repeat = _repeat(args, 2, 6)
     settings, long_inputs, _sim = rough_case(1e-3, 1.0)
     short_inputs = {k: v[:200] for k, v in long_inputs.items()}
     runner.run(long_inputs, 1e-3, settings, OUTPUTS)              # warm-up
