@@ -202,7 +202,8 @@ def _start(R, phi_b, x_B, z_B, h_t, st, warm_y, key_mask, y_band, active, gap):
         for p in range(max(0, -off), min(nb, prev_nb - off)):
             for c in range(3):
                 y_band[p, c] = warm_y[p + off, c]
-    have_gap = False
+    # every start policy below needs the tread gaps at the start displacements
+    _band_gaps(R, phi_b, x_B, z_B, h_t, y_band, gap)
     if warm and st[STATE_HAS_KEY] != 0 and st[STATE_KEY_NB] == nb:
         # warm start on the same band: the last contact set (verified after convergence, and its factorised
         # Jacobian starts the chord iterations), but with the nodes the moved road clearly closes (gap below
@@ -212,17 +213,14 @@ def _start(R, phi_b, x_B, z_B, h_t, st, warm_y, key_mask, y_band, active, gap):
         # 11.1 from the last set, 0.97 and 10.8 with the margin; the margin keeps the obstacles' predictions
         # (0.4 LI cleat run: 65 / 95 / 70 factorisations in 525 solves)
         active[:] = key_mask[:nb]
-        _band_gaps(R, phi_b, x_B, z_B, h_t, y_band, gap)
         for p in range(nb):
             if gap[p] < -_START_MARGIN:
                 active[p] = True
             elif gap[p] > _START_MARGIN:
                 active[p] = False
     else:
-        _band_gaps(R, phi_b, x_B, z_B, h_t, y_band, gap)
         for p in range(nb):
             active[p] = gap[p] < 0.0
-        have_gap = True
     if not active.any() and warm:
         # the warm state may be far from this input (e.g. a jump in R_l): restart from the undeformed ring
         y_band[:] = 0.0
@@ -231,10 +229,7 @@ def _start(R, phi_b, x_B, z_B, h_t, st, warm_y, key_mask, y_band, active, gap):
         _band_gaps(R, phi_b, x_B, z_B, h_t, y_band, gap)
         for p in range(nb):
             active[p] = gap[p] < 0.0
-        have_gap = True
     if not warm or not y_band.any():
-        if not have_gap:
-            _band_gaps(R, phi_b, x_B, z_B, h_t, y_band, gap)
         # cold start: the flexible ring flattens, so the contact is much shorter than the chord of the
         # undeformed circle; start with the nodes that penetrate deeper than 3/4 of the deepest one
         # (about the final set on a flat road), the active-set loop settles the edges
