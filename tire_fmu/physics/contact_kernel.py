@@ -57,13 +57,13 @@ def band_half_width(R_l, z_max, r_out, dphi):
 
 
 @kernel
-def _tread_gap(R, phi, x_B, z_B, h_t, u, v, beta):
-    """Tread gap u_s - h_t [m] of one node, u_s of Eq. (3.96) (as :func:`~.tread.node_forces` computes it)."""
-    eta = phi + beta                                         # Eq. (3.89)
+def _tread_gap(R, cp, sp, x_B, z_B, h_t, u, v, beta):
+    """Tread gap u_s - h_t [m] of one node at angle phi (cos cp, sin sp), u_s of Eq. (3.96) (as
+    :func:`~.tread.node_forces` computes it, eta = phi + beta by the angle sum)."""
     cb = np.cos(beta)
     sb = np.sin(beta)
     Ru = R + u
-    us = -Ru * cb - v * sb + x_B * np.sin(eta) + z_B * np.cos(eta)
+    us = -Ru * cb - v * sb + x_B * (sp * cb + cp * sb) + z_B * (cp * cb - sp * sb)
     return us - h_t
 
 
@@ -159,39 +159,44 @@ def _next_set(active, a, Fn, gap, seen, counts, outer, new_active):
 
 @kernel
 def _band_geometry(R_l, m, z_band, phi, offset, R_e, h0, N):
-    """Angles phi_b [rad], x_B, z_B [m] and tread thickness h_t [m] of the band's nodes (each shape (nb,)).
+    """Angles phi_b [rad] with their cos and sin, x_B, z_B [m] and tread thickness h_t [m] of the band's nodes
+    (each shape (nb,)).
 
     x_B = R_e phi (Eq. 3.94, printed "R_e Omega", a typo), z_B = R_l - z_w (Eq. 3.95), h_t = h0 + lambda_R
     (Eq. 4.119); band position p is node (p - m) mod N.
     """
     nb = 2 * m + 1
     phi_b = np.empty(nb)
+    cp_b = np.empty(nb)
+    sp_b = np.empty(nb)
     x_B = np.empty(nb)
     z_B = np.empty(nb)
     h_t = np.empty(nb)
     for p in range(nb):
         node = (p - m) % N
         phi_b[p] = phi[node]
+        cp_b[p] = np.cos(phi_b[p])
+        sp_b[p] = np.sin(phi_b[p])
         x_B[p] = R_e * phi_b[p]
         z_B[p] = R_l - z_band[p]
         h_t[p] = h0 + offset[node]
-    return phi_b, x_B, z_B, h_t
+    return phi_b, cp_b, sp_b, x_B, z_B, h_t
 
 
 @kernel
-def _band_gaps(R, phi_b, x_B, z_B, h_t, y_band, gap):
+def _band_gaps(R, cp_b, sp_b, x_B, z_B, h_t, y_band, gap):
     """Tread gap u_s - h_t [m] of every band node at the ring displacements y_band (nb, 3), written to gap."""
-    for p in range(len(phi_b)):
-        gap[p] = _tread_gap(R, phi_b[p], x_B[p], z_B[p], h_t[p], y_band[p, 0], y_band[p, 1], y_band[p, 2])
+    for p in range(len(cp_b)):
+        gap[p] = _tread_gap(R, cp_b[p], sp_b[p], x_B[p], z_B[p], h_t[p], y_band[p, 0], y_band[p, 1], y_band[p, 2])
 
 
 @kernel
-def _start(R, phi_b, x_B, z_B, h_t, st, warm_y, key_mask, y_band, active, gap):
+def _start(R, cp_b, sp_b, x_B, z_B, h_t, st, warm_y, key_mask, y_band, active, gap):
     """The warm-start policy: start displacements y_band (nb, 3) and first contact set ``active`` (written).
 
     Returns False when no node touches the road (the caller reports a clear tire).
     """
-    nb = len(phi_b)
+    nb = len(cp_b)
     # start displacements: the previous solution's where the bands overlap (bands are centred on node 0:
     # band i of size 2m+1 is node i - m, so the previous band maps by an index offset)
     y_band[:] = 0.0
@@ -203,7 +208,7 @@ def _start(R, phi_b, x_B, z_B, h_t, st, warm_y, key_mask, y_band, active, gap):
             for c in range(3):
                 y_band[p, c] = warm_y[p + off, c]
     # every start policy below needs the tread gaps at the start displacements
-    _band_gaps(R, phi_b, x_B, z_B, h_t, y_band, gap)
+    _band_gaps(R, cp_b, sp_b, x_B, z_B, h_t, y_band, gap)
     if warm and st[STATE_HAS_KEY] != 0 and st[STATE_KEY_NB] == nb:
         # warm start on the same band: the last contact set (verified after convergence, and its factorised
         # Jacobian starts the chord iterations), but with the nodes the moved road clearly closes (gap below
@@ -226,7 +231,7 @@ def _start(R, phi_b, x_B, z_B, h_t, st, warm_y, key_mask, y_band, active, gap):
         y_band[:] = 0.0
         st[STATE_HAS_KEY] = 0
         st[STATE_HAVE_LU] = 0
-        _band_gaps(R, phi_b, x_B, z_B, h_t, y_band, gap)
+        _band_gaps(R, cp_b, sp_b, x_B, z_B, h_t, y_band, gap)
         for p in range(nb):
             active[p] = gap[p] < 0.0
     if not warm or not y_band.any():
@@ -293,27 +298,29 @@ def _gather_set(active, T_bb, st, key_mask, lu_taa, a, rows):
 
 
 @kernel
-def _set_nodes(a, na, phi_b, x_B, z_B, h_t, y_band):
-    """The set's node data: angles, x_B, z_B, tread thickness (shape (na,)) and displacements (na, 3), copies."""
-    pa = np.empty(na)
+def _set_nodes(a, na, cp_b, sp_b, x_B, z_B, h_t, y_band):
+    """The set's node data: cos and sin of the angles, x_B, z_B, tread thickness (shape (na,)) and displacements
+    (na, 3), copies."""
+    ca = np.empty(na)
+    sa = np.empty(na)
     xa = np.empty(na)
     za = np.empty(na)
     ha = np.empty(na)
     ya = np.empty((na, 3))
     for i in range(na):
         p = a[i]
-        pa[i], xa[i], za[i], ha[i] = phi_b[p], x_B[p], z_B[p], h_t[p]
+        ca[i], sa[i], xa[i], za[i], ha[i] = cp_b[p], sp_b[p], x_B[p], z_B[p], h_t[p]
         for c in range(3):
             ya[i, c] = y_band[p, c]
-    return pa, xa, za, ha, ya
+    return ca, sa, xa, za, ha, ya
 
 
 @kernel
-def _set_forces(consts, pa, xa, za, ha, ya, q, Fn, Ft, ce, se):
+def _set_forces(consts, ca, sa, xa, za, ha, ya, q, Fn, Ft, ce, se):
     """Tread forces of the set's nodes: the load vector q (3 na,), F_n, F_t [N] and cos/sin of eta, written."""
     R, k_E, k_G, mu = consts[0], consts[1], consts[2], consts[3]
-    for i in range(len(pa)):
-        r = node_forces(R, k_E, k_G, mu, pa[i], xa[i], za[i], ha[i], ya[i, 0], ya[i, 1], ya[i, 2])
+    for i in range(len(ca)):
+        r = node_forces(R, k_E, k_G, mu, ca[i], sa[i], xa[i], za[i], ha[i], ya[i, 0], ya[i, 1], ya[i, 2])
         q[3 * i], q[3 * i + 1], q[3 * i + 2] = r[0], r[1], r[2]
         Fn[i], Ft[i], ce[i], se[i] = r[5], r[6], r[7], r[8]
 
@@ -331,7 +338,7 @@ def _band_displacements(T_bb, rows, q, n3, y_band):
 
 
 @kernel
-def _results(R_e, phi_b, active, gap, a, na, Fn, Ft, ce, se, ya, total_newton, res, out_a, out_node):
+def _results(R_e, phi_b, sp_b, active, gap, a, na, Fn, Ft, ce, se, ya, total_newton, res, out_a, out_node):
     """Forces, moment, contact length and per-node outputs of a settled set, written to res, out_a, out_node."""
     nb = len(phi_b)
     violation = 0.0
@@ -351,7 +358,7 @@ def _results(R_e, phi_b, active, gap, a, na, Fn, Ft, ce, se, ya, total_newton, r
         # backwards).  In the package frame (x forward, y left, z up) an upward nodal force -p_sigma at
         # x = -R_e sin(phi) ahead of the axle has the moment -x (-p_sigma) about +y, hence the minus sign:
         # pressure shifted forward gives My < 0, a moment opposing forward rolling.
-        My -= p_sigma * R_e * np.sin(phi_b[p])
+        My -= p_sigma * R_e * sp_b[p]
         out_a[i] = p
         out_node[i, 0], out_node[i, 1], out_node[i, 2], out_node[i, 3] = Fn[i], Ft[i], p_sigma, p_tau
         out_node[i, 4], out_node[i, 5], out_node[i, 6] = ya[i, 0], ya[i, 1], ya[i, 2]
@@ -401,11 +408,11 @@ def solve_kernel(R_l, m, z_band, phi, offset, T_bb, consts, geo, st, warm_y, key
         if not np.isfinite(z_band[p]):
             res[RESULT_STATUS] = STATUS_NOT_FINITE
             return
-    phi_b, x_B, z_B, h_t = _band_geometry(R_l, m, z_band, phi, offset, R_e, h0, N)
+    phi_b, cp_b, sp_b, x_B, z_B, h_t = _band_geometry(R_l, m, z_band, phi, offset, R_e, h0, N)
     y_band = np.zeros((nb, 3))
     active = np.zeros(nb, dtype=np.bool_)
     gap = np.empty(nb)
-    if not _start(R, phi_b, x_B, z_B, h_t, st, warm_y, key_mask, y_band, active, gap):
+    if not _start(R, cp_b, sp_b, x_B, z_B, h_t, st, warm_y, key_mask, y_band, active, gap):
         st[STATE_HAS_WARM] = 0
         res[RESULT_STATUS] = STATUS_CLEAR
         return
@@ -416,8 +423,8 @@ def solve_kernel(R_l, m, z_band, phi, offset, T_bb, consts, geo, st, warm_y, key
     for outer in range(ACTIVE_SET_MAX_ITER):
         na = _gather_set(active, T_bb, st, key_mask, lu_taa, a, rows)
         # Newton on the set, reusing the factorised Jacobian of the last solve while the set is unchanged
-        pa, xa, za, ha, ya = _set_nodes(a, na, phi_b, x_B, z_B, h_t, y_band)
-        status, iterations, have_lu, factorisations = newton_on_set(consts, pa, xa, za, ha, ya, lu_taa, lu_m,
+        ca, sa, xa, za, ha, ya = _set_nodes(a, na, cp_b, sp_b, x_B, z_B, h_t, y_band)
+        status, iterations, have_lu, factorisations = newton_on_set(consts, ca, sa, xa, za, ha, ya, lu_taa, lu_m,
                                                                     lu_piv, st[STATE_HAVE_LU] != 0)
         st[STATE_HAVE_LU] = 1 if have_lu else 0
         total_newton += iterations
@@ -431,9 +438,9 @@ def solve_kernel(R_l, m, z_band, phi, offset, T_bb, consts, geo, st, warm_y, key
         if status == SINGULAR:
             res[RESULT_STATUS] = STATUS_SINGULAR
             return
-        _set_forces(consts, pa, xa, za, ha, ya, q, Fn, Ft, ce, se)
+        _set_forces(consts, ca, sa, xa, za, ha, ya, q, Fn, Ft, ce, se)
         _band_displacements(T_bb, rows, q, 3 * na, y_band)
-        _band_gaps(R, phi_b, x_B, z_B, h_t, y_band, gap)
+        _band_gaps(R, cp_b, sp_b, x_B, z_B, h_t, y_band, gap)
         settled = _next_set(active, a[:na], Fn, gap, seen, counts, outer, new_active)
         if settled:
             break
@@ -448,4 +455,4 @@ def solve_kernel(R_l, m, z_band, phi, offset, T_bb, consts, geo, st, warm_y, key
     st[STATE_HAS_WARM] = 1
     st[STATE_WARM_NB] = nb
     warm_y[:nb, :] = y_band
-    _results(R_e, phi_b, active, gap, a, na, Fn, Ft, ce, se, ya, total_newton, res, out_a, out_node)
+    _results(R_e, phi_b, sp_b, active, gap, a, na, Fn, Ft, ce, se, ya, total_newton, res, out_a, out_node)

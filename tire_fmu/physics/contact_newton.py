@@ -101,8 +101,8 @@ def solve_on_set(tread: Tread, geom: TreadGeometry, y: np.ndarray, T_aa: np.ndar
     piv = np.empty(n3, dtype=LAPACK_INT) if lu is None else lu[1].copy()
     ya = np.array(y, dtype=float).reshape(-1, 3)
     g = [np.ascontiguousarray(v, dtype=float) for v in geom]
-    status, iterations, have_lu, _f = newton_on_set(tread.constants(), g[0], g[1], g[2], g[3], ya, taa, lu_m,
-                                                    piv, lu is not None)
+    status, iterations, have_lu, _f = newton_on_set(tread.constants(), np.cos(g[0]), np.sin(g[0]), g[1], g[2], g[3],
+                                                    ya, taa, lu_m, piv, lu is not None)
     if status == SINGULAR:
         raise ContactError(f"singular contact Jacobian (R_l = {R_l:.6f} m)")
     return NewtonOutcome(ya, (lu_m, piv) if have_lu else None, status == CONVERGED, int(iterations))
@@ -209,12 +209,13 @@ def lu_solve(A, n, piv, b):
 
 
 @kernel
-def newton_on_set(consts, phi, x_B, z_B, h_t, y, taa, lu, piv, have_lu):
+def newton_on_set(consts, cp, sp, x_B, z_B, h_t, y, taa, lu, piv, have_lu):
     """Chord/full Newton iterations for U = T_aa Q(U) on one contact set (in place in ``y``).
 
     Args:
         consts: tread constants (R, k_E, k_G, mu), shape (4,).
-        phi, x_B, z_B, h_t: the set's geometry (:class:`~tire_fmu.physics.tread.TreadGeometry`), shape (na,).
+        cp, sp, x_B, z_B, h_t: the set's geometry (:class:`~tire_fmu.physics.tread.TreadGeometry`, the angles as
+            their cos and sin), shape (na,).
         y: start displacements (u, v, beta), shape (na, 3); overwritten by the solution.
         taa: T_aa column-major in ``taa[:(3 na)^2]``.
         lu, piv: LU factors of I - T_aa D (:func:`factorise`), used if ``have_lu``, overwritten when the
@@ -226,7 +227,7 @@ def newton_on_set(consts, phi, x_B, z_B, h_t, y, taa, lu, piv, have_lu):
         number of factorisations).
     """
     R, k_E, k_G, mu = consts[0], consts[1], consts[2], consts[3]
-    na = len(phi)
+    na = len(cp)
     n = 3 * na
     q = np.empty(n)
     D = np.empty((na, 3, 3))
@@ -238,7 +239,7 @@ def newton_on_set(consts, phi, x_B, z_B, h_t, y, taa, lu, piv, have_lu):
     for iteration in range(1, NEWTON_MAX_ITER + 1):
         fresh = not have_lu
         for k in range(na):
-            r = node_forces(R, k_E, k_G, mu, phi[k], x_B[k], z_B[k], h_t[k], y[k, 0], y[k, 1], y[k, 2])
+            r = node_forces(R, k_E, k_G, mu, cp[k], sp[k], x_B[k], z_B[k], h_t[k], y[k, 0], y[k, 1], y[k, 2])
             q[3 * k], q[3 * k + 1], q[3 * k + 2] = r[0], r[1], r[2]
             if fresh:
                 node_jacobian(k_E, k_G, mu, r[9], r[10], r[3], r[4], r[5], r[6], r[11], r[12], D, k)

@@ -146,12 +146,13 @@ _N_OUT = 11
 
 
 @kernel
-def node_forces(R, k_E, k_G, mu, phi, x_B, z_B, h_t, u, v, beta):
+def node_forces(R, k_E, k_G, mu, cp, sp, x_B, z_B, h_t, u, v, beta):
     """Tread deformation, forces and generalised forces of one node (compiled; scalars in, scalars out).
 
     Args:
         R: ring mean radius [m]; k_E, k_G: the node's tread normal and shear stiffness [N/m]; mu: friction [-].
-        phi: node angle [rad]; x_B = R_e phi [m] (Eq. 3.94); z_B = R_l - z_w [m] (Eq. 3.95);
+        cp, sp: cos and sin of the node angle phi [rad]; x_B = R_e phi [m] (Eq. 3.94); z_B = R_l - z_w [m]
+            (Eq. 3.95);
         h_t: tread thickness h0 + lambda_R [m] (Eq. 4.119).
         u, v, beta: ring displacements at the node [m], [m], [rad].
 
@@ -159,11 +160,12 @@ def node_forces(R, k_E, k_G, mu, phi, x_B, z_B, h_t, u, v, beta):
         (q_u [N], q_v [N], q_M [N.m] of Eq. 3.100, u_s [m], v_s [m], F_n [N], F_t [N], cos eta, sin eta,
         cos beta, sin beta, g = k_G v_s / S, tanh g) -- the last four for :func:`node_jacobian`.
     """
-    eta = phi + beta                                         # Eq. (3.89)
     cb = np.cos(beta)
     sb = np.sin(beta)
-    ce = np.cos(eta)
-    se = np.sin(eta)
+    # cos and sin of eta = phi + beta (Eq. 3.89) by the angle sum: the node's cos/sin phi are constants of the
+    # solve, so each evaluation costs one sincos instead of two (agrees with cos(phi + beta) to an ulp or two)
+    ce = cp * cb - sp * sb
+    se = sp * cb + cp * sb
     Ru = R + u
     us = -Ru * cb - v * sb + x_B * se + z_B * ce             # Eq. (3.96)
     vs = Ru * sb - v * cb + x_B * ce - z_B * se              # Eq. (3.97)
@@ -232,7 +234,8 @@ def tread_kernel(consts, phi, x_B, z_B, h_t, y, jacobian, out, D):
     """
     R, k_E, k_G, mu = consts[0], consts[1], consts[2], consts[3]
     for k in range(len(phi)):
-        r = node_forces(R, k_E, k_G, mu, phi[k], x_B[k], z_B[k], h_t[k], y[k, 0], y[k, 1], y[k, 2])
+        r = node_forces(R, k_E, k_G, mu, np.cos(phi[k]), np.sin(phi[k]), x_B[k], z_B[k], h_t[k], y[k, 0], y[k, 1],
+                        y[k, 2])
         for c in range(11):
             out[k, c] = r[c]
         if jacobian:
