@@ -75,11 +75,13 @@ def test_compiled_contact_reproduces_the_numpy_solver():
         for k in ("p_sigma", "p_tau"):
             assert np.allclose(b[k], a[k], rtol=0, atol=1e-9 * scale)
         if a["ring"]:
-            # the displacements (u, v, beta) to 1e-9 of the largest of each kind.  Not tighter: Newton stops at an
-            # estimated error of 1e-12 m, so two iteration paths to the same solution (the warm start from the
-            # last contact set, issue 13) meet only to a few 1e-12 m (measured 4.8e-12 m, 1.7e-10 relative)
+            # the displacements (u, v, beta) to 1e-9 of the largest of each kind, plus 1e-10 (m, rad): the stored
+            # values are themselves only that accurate.  Newton stopped at an *estimated* error of 1e-12, and against
+            # a solve at 1e-15 the stored reference is off by up to 8.7e-11 rad (entry 34, three nodes in contact,
+            # beta up to 0.038 rad: 2.3e-9 of it), the compiled solve by at most 3.2e-12 (its bordered factors and
+            # trial sets of issue 13 take another iteration path to the same solution)
             ra, rb = np.reshape(a["ring"], (-1, 3)), np.reshape(b["ring"], (-1, 3))
-            assert np.all(np.abs(rb - ra) <= 1e-9 * np.abs(ra).max(axis=0))
+            assert np.all(np.abs(rb - ra) <= 1e-9 * np.abs(ra).max(axis=0) + 1e-10)
         assert abs(a["gap"] - b["gap"]) <= 1e-12
 
 

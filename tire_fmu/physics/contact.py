@@ -55,10 +55,10 @@ from typing import Callable
 import numpy as np
 
 from ._jit import LAPACK_INT
-from .contact_kernel import (ACTIVE_SET_MAX_ITER, N_RESULTS, N_STATE, OUT_B, OUT_FN, OUT_FT, OUT_PS, OUT_PT, OUT_U,
+from .contact_kernel import (ACTIVE_SET_MAX_ITER, KEY_POS, N_KEY, N_RESULTS, N_STATE, OUT_B, OUT_FN, OUT_FT, OUT_PS, OUT_PT, OUT_U,
                              RESULT_DETAIL, RESULT_FX, RESULT_FZ, RESULT_GAP, RESULT_ITERATIONS, RESULT_LENGTH,
                              RESULT_MY, RESULT_NA, RESULT_STATUS, STATE_HAS_KEY, STATE_HAS_WARM, STATE_HAVE_LU,
-                             STATE_KEY_NB, STATE_WARM_NB, STATUS_CLEAR, STATUS_NEWTON_FAILED,
+                             STATE_KEY_N, STATE_KEY_NB, STATE_WARM_NB, STATUS_CLEAR, STATUS_NEWTON_FAILED,
                              STATUS_NOT_FINITE, STATUS_SETTLED, STATUS_SINGULAR, band_half_width, solve_kernel)
 from .contact_newton import ComplianceBlocks, ContactError
 from .flexible_ring import RingCompliance
@@ -181,7 +181,9 @@ class ContactSolver:
         nb_max = 2 * (N // 4 + 2) + 1
         self._st = np.zeros(N_STATE, dtype=np.int64)
         self._warm_y = np.zeros((nb_max, 3))
-        self._key_mask = np.zeros(nb_max, dtype=np.bool_)
+        self._nb_max = nb_max
+        self._key = np.zeros(N_KEY * nb_max, dtype=np.int64)        # sections KEY_POS, KEY_LAST of solve_kernel
+        self._key_d = np.zeros(9 * nb_max)
         self._lu_piv = np.zeros(3 * nb_max, dtype=LAPACK_INT)
         self._lu_taa = np.zeros(0)
         self._lu_m = np.zeros(0)
@@ -219,22 +221,24 @@ class ContactSolver:
         block): flat tables keep one state per anchor point.
         """
         st = self._st.copy()
-        n3 = 3 * int(np.count_nonzero(self._key_mask[:st[STATE_KEY_NB]])) if st[STATE_HAS_KEY] else 0
-        n3_lu = n3 if st[STATE_HAVE_LU] else 0
-        return (st, self._warm_y[:st[STATE_WARM_NB]].copy(), self._key_mask[:st[STATE_KEY_NB]].copy(),
+        nk = int(st[STATE_KEY_N]) if st[STATE_HAS_KEY] else 0
+        n3_lu = 3 * nk if st[STATE_HAVE_LU] else 0
+        return (st, self._warm_y[:st[STATE_WARM_NB]].copy(), self._key.copy(), self._key_d[:9 * nk].copy(),
                 self._lu_m[:n3_lu * n3_lu].copy(), self._lu_piv[:n3_lu].copy())
 
     def set_warm_state(self, state) -> None:
         """Restore a state returned by :meth:`warm_state`."""
-        st, warm_y, mask, lu_m, piv = state
+        st, warm_y, key, key_d, lu_m, piv = state
         self._st[:] = st
         self._warm_y[:len(warm_y)] = warm_y
-        self._key_mask[:len(mask)] = mask
+        self._key[:] = key
+        self._key_d[:len(key_d)] = key_d
         if st[STATE_HAS_KEY]:
-            # T_aa of the factorised set, gathered from the band block as the kernel does
-            m = len(mask) // 2
+            # T_aa of the factorised set, in the order of its unknowns, gathered from the band block as the kernel does
+            m = int(st[STATE_KEY_NB]) // 2
             T_bb = self._blocks.band(np.arange(-m, m + 1) % self.n_nodes)
-            rows = (3 * np.flatnonzero(mask)[:, None] + np.arange(3)).reshape(-1)
+            pos = key[KEY_POS * self._nb_max:KEY_POS * self._nb_max + int(st[STATE_KEY_N])]
+            rows = (3 * pos[:, None] + np.arange(3)).reshape(-1)
             taa = T_bb[np.ix_(rows, rows)].ravel(order="F")
             self._ensure_lu_capacity(len(taa))
             self._lu_taa[:len(taa)] = taa
@@ -243,10 +247,11 @@ class ContactSolver:
 
     def kernel_buffers(self) -> tuple:
         """The arrays :func:`solve_kernel` takes besides the input and the band, as they are now: (phi, tread offset,
-        tread constants, geometry, state, warm displacements, factorised set, T_aa, LU factors, pivots, results,
+        tread constants, geometry, state, warm displacements, factorised and last sets, D blocks, T_aa, LU factors,
+        pivots, results,
         contact positions, per-node output), then the cell of the band search's
         outer radius.  The LU buffers grow (:meth:`ensure_band_capacity`): ask again after that."""
-        return (self.phi, self.tread_offset, self._consts, self._geo, self._st, self._warm_y, self._key_mask,
+        return (self.phi, self.tread_offset, self._consts, self._geo, self._st, self._warm_y, self._key, self._key_d,
                 self._lu_taa, self._lu_m, self._lu_piv, self._res, self._out_a,
                 self._out_node, self._r_out_cell)
 
@@ -363,7 +368,7 @@ class ContactSolver:
         self._ensure_lu_capacity(9 * nb * nb)
         res = self._res
         solve_kernel(R_l, band.m, z, self.phi, self.tread_offset, band.T_bb, self._consts, self._geo, self._st,
-                     self._warm_y, self._key_mask, self._lu_taa, self._lu_m, self._lu_piv, res, self._out_a,
+                     self._warm_y, self._key, self._key_d, self._lu_taa, self._lu_m, self._lu_piv, res, self._out_a,
                      self._out_node)
         status = res[RESULT_STATUS]
         if status == STATUS_SETTLED:

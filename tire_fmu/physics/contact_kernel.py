@@ -16,14 +16,21 @@ import math
 import numpy as np
 
 from ._jit import kernel
-from .contact_newton import NOT_CONVERGED, SINGULAR, newton_on_set
-from .tread import node_forces
+from .contact_newton import (CONVERGED, NEWTON_TOL, NOT_CONVERGED, border_factors, newton_on_set,
+                             prefix_factors_valid)
+from .tread import node_forces, node_jacobian
 
 ACTIVE_SET_MAX_ITER = 60
 
 # hysteresis of the active-set rules (1e-10 m of gap, 1e-6 N of tension), see _next_set
 _GAP_HYSTERESIS = 1e-10
 _TENSION_HYSTERESIS = 1e-6
+# after a solve whose contact set moved, the next warm start first solves its set to this estimated error [m or
+# rad] only, then takes the set that solution proposes (_proposed_set): on a rough road the start set is wrong in
+# most solves, and the iterations that would converge it fully are wasted (rough road of the benchmark, per solve:
+# 13.1 Newton iterations without, 9.6 with a trial at 1e-6; a trial costs a pass of the set's forces and gaps, so
+# only after a moved set: the cleat's warm starts are right)
+_TRIAL_TOL = 1e-5
 # a warm start keeps the last contact set except for the nodes whose tread gap at the warm displacements is beyond
 # this margin [m] (about the tread compression of an edge node): see _start
 _START_MARGIN = 3e-4
@@ -34,9 +41,21 @@ STATUS_SETTLED, STATUS_CLEAR, STATUS_NEWTON_FAILED, STATUS_SINGULAR, STATUS_NOT_
 (RESULT_STATUS, RESULT_FZ, RESULT_FX, RESULT_MY, RESULT_LENGTH, RESULT_ITERATIONS, RESULT_GAP, RESULT_NA, RESULT_DETAIL,
  RESULT_SETS, RESULT_FACTORISATIONS) = range(11)
 N_RESULTS = 11
-# entries of the kernel's integer state
-STATE_HAS_WARM, STATE_WARM_NB, STATE_HAS_KEY, STATE_KEY_NB, STATE_HAVE_LU = range(5)
-N_STATE = 5
+# a contact set that keeps a prefix of the factorised set's nodes and adds at most this many more borders its
+# factors (border_factors) instead of a new factorisation: see _system
+BORDER_MAX_NODES = 3
+
+# entries of the kernel's integer state: the warm start (displacements and last contact set, of a band of WARM_NB
+# nodes), the factorised set (KEY_N nodes of a band of KEY_NB; HAVE_LU: its factors are valid) and whether the
+# last warm solve ended on another contact set than it started with (the next one then starts with a trial set)
+STATE_HAS_WARM, STATE_WARM_NB, STATE_HAS_KEY, STATE_KEY_NB, STATE_HAVE_LU, STATE_KEY_N, STATE_SET_MOVED = range(7)
+N_STATE = 7
+# the sections of the kernel's integer array ``key``, each of the largest band's size: the factorised set's band
+# positions in the order of its unknowns, and the last contact set (1 per band node in it)
+KEY_POS, KEY_LAST = range(2)
+N_KEY = 2
+# how a contact set is solved (_system): with the factors of the same set, with them bordered, or afresh
+SYSTEM_SAME, SYSTEM_BORDER, SYSTEM_FRESH = range(3)
 # columns of the per-node output
 OUT_FN, OUT_FT, OUT_PS, OUT_PT, OUT_U, OUT_V, OUT_B = range(7)
 
@@ -191,7 +210,7 @@ def _band_gaps(R, cp_b, sp_b, x_B, z_B, h_t, y_band, gap):
 
 
 @kernel
-def _start(R, cp_b, sp_b, x_B, z_B, h_t, st, warm_y, key_mask, y_band, active, gap):
+def _start(R, cp_b, sp_b, x_B, z_B, h_t, st, warm_y, last, y_band, active, gap):
     """The warm-start policy: start displacements y_band (nb, 3) and first contact set ``active`` (written).
 
     Returns False when no node touches the road (the caller reports a clear tire).
@@ -209,7 +228,7 @@ def _start(R, cp_b, sp_b, x_B, z_B, h_t, st, warm_y, key_mask, y_band, active, g
                 y_band[p, c] = warm_y[p + off, c]
     # every start policy below needs the tread gaps at the start displacements
     _band_gaps(R, cp_b, sp_b, x_B, z_B, h_t, y_band, gap)
-    if warm and st[STATE_HAS_KEY] != 0 and st[STATE_KEY_NB] == nb:
+    if warm and st[STATE_WARM_NB] == nb:
         # warm start on the same band: the last contact set (verified after convergence, and its factorised
         # Jacobian starts the chord iterations), but with the nodes the moved road clearly closes (gap below
         # -_START_MARGIN at the warm displacements) or opens (above it).  The sets predicted by the gaps alone
@@ -217,8 +236,8 @@ def _start(R, cp_b, sp_b, x_B, z_B, h_t, st, warm_y, key_mask, y_band, active, g
         # the benchmark, per solve in the model, 1.55 factorisations and 10.7 iterations from the gaps, 0.87 and
         # 11.1 from the last set, 0.97 and 10.8 with the margin; the margin keeps the obstacles' predictions
         # (0.4 LI cleat run: 65 / 95 / 70 factorisations in 525 solves)
-        active[:] = key_mask[:nb]
         for p in range(nb):
+            active[p] = last[p] != 0
             if gap[p] < -_START_MARGIN:
                 active[p] = True
             elif gap[p] > _START_MARGIN:
@@ -252,49 +271,160 @@ def _start(R, cp_b, sp_b, x_B, z_B, h_t, st, warm_y, key_mask, y_band, active, g
 @kernel
 def _loop_scratch(active):
     """Work arrays of the active-set loop on a band of nb nodes: the sets seen (the first is ``active``), the
-    counters of :func:`_next_set`, the set's positions and rows, the next set, F_n, F_t, cos/sin eta, loads."""
+    counters of :func:`_next_set`, the set's positions and unknown rows, its positions in the order of the
+    unknowns and their rows, a mask, the next set, F_n, F_t, cos/sin eta, loads."""
     nb = len(active)
     seen = np.zeros((ACTIVE_SET_MAX_ITER + 1, nb), dtype=np.bool_)
     seen[0, :] = active
     counts = np.ones(2, dtype=np.int64)              # sets seen, accepting
     counts[1] = 0
     return (seen, counts, np.empty(nb, dtype=np.int64), np.empty(3 * nb, dtype=np.int64),
+            np.empty(nb, dtype=np.int64), np.empty(3 * nb, dtype=np.int64), np.empty(nb, dtype=np.bool_),
             np.empty(nb, dtype=np.bool_), np.empty(nb), np.empty(nb), np.empty(nb), np.empty(nb), np.empty(3 * nb))
 
 
 @kernel
-def _gather_set(active, T_bb, st, key_mask, lu_taa, a, rows):
-    """Band positions a[:na] and unknown rows rows[:3 na] of the set ``active``; its block T_aa of T_bb is
-    gathered into lu_taa (column-major) unless it is the factorised set (then st, key_mask are kept).
+def _append_by_depth(a, na, mark, gap, order, ns):
+    """Append the set's positions a[:na] not in ``mark`` to order[ns:], the deepest in the road first (most
+    negative tread gap): the nodes that leave the contact set next are the shallow ones, and they come last; the
+    new length."""
+    start = ns
+    for i in range(na):
+        p = a[i]
+        if mark[p]:
+            continue
+        j = ns
+        while j > start and gap[order[j - 1]] > gap[p]:      # insertion sort (a is ordered: ties keep it)
+            order[j] = order[j - 1]
+            j -= 1
+        order[j] = p
+        ns += 1
+    return ns
 
-    Returns na, the number of nodes in the set.
+
+@kernel
+def _system(active, a, gap, st, key, piv, order, mark):
+    """The contact set's positions a[:na] and the order of its unknowns order[:na], and how it is solved.
+
+    The order is the factorised set's while the new set keeps a prefix of it (all its nodes still in contact, its
+    factors those of the leading block: :func:`~.contact_newton.prefix_factors_valid`) and adds at most
+    :data:`BORDER_MAX_NODES` nodes: those are appended and the factors bordered (SYSTEM_BORDER).  Otherwise the
+    set is ordered afresh, the deepest nodes in the road first (SYSTEM_FRESH, HAVE_LU cleared).  The nodes that
+    leave are shallow ones and those that join are shallow too, so the kept prefix is long.
+
+    Returns:
+        (mode SYSTEM_SAME / SYSTEM_BORDER / SYSTEM_FRESH, na, the prefix's nodes).
     """
     nb = len(active)
+    key_pos = key[KEY_POS * (len(key) // N_KEY):]
     na = 0
     for p in range(nb):
         if active[p]:
             a[na] = p
             na += 1
-    n3 = 3 * na
-    for i in range(na):                  # rows/columns of the set's unknowns in T_bb
+    mark[:] = False
+    if st[STATE_HAVE_LU] != 0 and st[STATE_HAS_KEY] != 0 and st[STATE_KEY_NB] == nb:
+        nk = st[STATE_KEY_N]
+        n_pre = 0
+        while n_pre < nk and active[key_pos[n_pre]]:
+            n_pre += 1
+        if n_pre == nk and na == nk:
+            order[:na] = key_pos[:na]
+            return SYSTEM_SAME, na, nk
+        while n_pre > 0 and not prefix_factors_valid(piv, 3 * n_pre):
+            n_pre -= 1
+        if 0 < n_pre and na - n_pre <= BORDER_MAX_NODES:
+            for i in range(n_pre):
+                order[i] = key_pos[i]
+                mark[key_pos[i]] = True
+            _append_by_depth(a, na, mark, gap, order, n_pre)
+            return SYSTEM_BORDER, na, n_pre
+    _append_by_depth(a, na, mark, gap, order, 0)
+    st[STATE_HAVE_LU] = 0
+    return SYSTEM_FRESH, na, 0
+
+
+@kernel
+def _gather(order, na, T_bb, lu_taa, rows):
+    """The unknown rows rows[:3 na] in T_bb of the nodes at band positions order[:na], and their block of T_bb
+    gathered into lu_taa (column-major)."""
+    for i in range(na):
         for c in range(3):
-            rows[3 * i + c] = 3 * a[i] + c
-    known = st[STATE_HAS_KEY] != 0 and st[STATE_KEY_NB] == nb
-    if known:
-        for p in range(nb):
-            if key_mask[p] != active[p]:
-                known = False
-                break
-    if not known:
-        for j in range(n3):
-            cj = rows[j]
-            for i in range(n3):
-                lu_taa[i + j * n3] = T_bb[rows[i], cj]
-        key_mask[:nb] = active
+            rows[3 * i + c] = 3 * order[i] + c
+    n3 = 3 * na
+    for j in range(n3):
+        cj = rows[j]
+        for i in range(n3):
+            lu_taa[i + j * n3] = T_bb[rows[i], cj]
+
+
+@kernel
+def _border(consts, n_pre, na, ca, sa, xa, za, ha, ya, st, key_d, lu_taa, lu_m, lu_piv):
+    """Border the factorised set's factors (its first n_pre nodes kept) to the set's na nodes, their D at the
+    start displacements ya (:func:`~.contact_newton.border_factors`); HAVE_LU cleared if that fails."""
+    R, k_E, k_G, mu = consts[0], consts[1], consts[2], consts[3]
+    D_new = np.empty((na - n_pre, 3, 3))
+    for k in range(n_pre, na):
+        r = node_forces(R, k_E, k_G, mu, ca[k], sa[k], xa[k], za[k], ha[k], ya[k, 0], ya[k, 1], ya[k, 2])
+        node_jacobian(k_E, k_G, mu, r[9], r[10], r[3], r[4], r[5], r[6], r[11], r[12], D_new, k - n_pre)
+    if not border_factors(lu_m, lu_piv, 3 * st[STATE_KEY_N], 3 * n_pre, lu_taa, 3 * na, D_new, key_d):
+        st[STATE_HAVE_LU] = 0
+
+
+@kernel
+def _proposed_set(active, a, Fn, gap, new_active):
+    """The rules of :func:`_next_set` without its cycle guard: nodes in contact with a tensile force leave, free
+    nodes that penetrate join (into new_active); True when that is ``active``."""
+    nb = len(active)
+    for p in range(nb):
+        new_active[p] = gap[p] < -_GAP_HYSTERESIS if not active[p] else True
+    for i in range(len(a)):
+        new_active[a[i]] = Fn[i] < _TENSION_HYSTERESIS
+    for p in range(nb):
+        if new_active[p] != active[p]:
+            return False
+    return True
+
+
+@kernel
+def _take_proposal(active, a, Fn, gap, new_active, seen):
+    """After a trial set: the set to solve exactly, the trial set or the one its approximate solution proposes
+    (``active`` and the first set seen, updated).  Returns False (the trial is over)."""
+    if not _proposed_set(active, a, Fn, gap, new_active) and new_active.any():
+        active[:] = new_active
+        seen[0, :] = active
+    return False
+
+
+@kernel
+def _solve_set(consts, active, a, gap, st, key, key_d, T_bb, cp_b, sp_b, x_B, z_B, h_t, y_band, lu_taa, lu_m,
+               lu_piv, order, rows, mark, tol):
+    """Newton on the contact set ``active`` (:func:`~.contact_newton.newton_on_set`), with the factors of the last
+    factorised set while they serve (:func:`_system`); the solution into y_band at the set's positions.
+
+    Returns:
+        (status, Newton iterations, factorisations, na), the set's positions in a[:na].
+    """
+    nb = len(active)
+    nbm = len(key) // N_KEY
+    mode, na, n_pre = _system(active, a, gap, st, key, lu_piv, order, mark)
+    if mode != SYSTEM_SAME:
+        _gather(order, na, T_bb, lu_taa, rows)
+    ca, sa, xa, za, ha, ya = _set_nodes(order, na, cp_b, sp_b, x_B, z_B, h_t, y_band)
+    if mode == SYSTEM_BORDER:
+        _border(consts, n_pre, na, ca, sa, xa, za, ha, ya, st, key_d, lu_taa, lu_m, lu_piv)
+    if mode != SYSTEM_SAME:
+        key[KEY_POS * nbm:KEY_POS * nbm + na] = order[:na]
         st[STATE_HAS_KEY] = 1
         st[STATE_KEY_NB] = nb
-        st[STATE_HAVE_LU] = 0
-    return na
+        st[STATE_KEY_N] = na
+    status, iterations, have_lu, factorisations = newton_on_set(consts, ca, sa, xa, za, ha, ya, lu_taa, lu_m,
+                                                                lu_piv, key_d, st[STATE_HAVE_LU] != 0, tol)
+    st[STATE_HAVE_LU] = 1 if have_lu else 0
+    for i in range(na):
+        for c in range(3):
+            y_band[order[i], c] = ya[i, c]
+    return status, iterations, factorisations, na
 
 
 @kernel
@@ -326,15 +456,55 @@ def _set_forces(consts, ca, sa, xa, za, ha, ya, q, Fn, Ft, ce, se):
 
 
 @kernel
-def _band_displacements(T_bb, rows, q, n3, y_band):
-    """Displacements at all band nodes from the set's loads, y_band = T_ba q (written, shape (nb, 3))."""
+def _band_displacements(T_bb, rows, q, n3, a, na, y_band):
+    """Displacements at the band nodes off the set from the set's loads, y_band = T_ba q (written, shape (nb, 3)).
+
+    A set of consecutive band positions a[:na] keeps its own rows (the Newton solution, equal to T_aa q to the
+    solver's tolerance); otherwise every row is recomputed.
+    """
     yb = y_band.reshape(y_band.size)
-    yb[:] = 0.0
+    lo, hi = 3 * a[0], 3 * (a[na - 1] + 1)
+    if hi - lo != n3:
+        lo = hi = 0
+    yb[:lo] = 0.0
+    yb[hi:] = 0.0
     for j in range(n3):
         col = T_bb[:, rows[j]]               # a contiguous column (T_bb is column-major): vectorised
         qj = q[j]
-        for i in range(yb.size):
+        for i in range(lo):
             yb[i] += col[i] * qj
+        tail = yb[hi:]
+        ctail = col[hi:]
+        for i in range(len(tail)):
+            tail[i] += ctail[i] * qj
+
+
+@kernel
+def _set_pass(consts, a, na, cp_b, sp_b, x_B, z_B, h_t, T_bb, rows, y_band, q, Fn, Ft, ce, se, gap):
+    """After Newton on the set a[:na] (its solution in y_band): the set's tread forces (q, F_n, F_t, cos/sin eta),
+    the displacements of the other band nodes and every band node's tread gap.  Returns the set's displacements
+    (na, 3), ordered."""
+    ca, sa, xa, za, ha, ya = _set_nodes(a, na, cp_b, sp_b, x_B, z_B, h_t, y_band)
+    for i in range(na):                  # the set's unknown rows in T_bb, ordered
+        for c in range(3):
+            rows[3 * i + c] = 3 * a[i] + c
+    _set_forces(consts, ca, sa, xa, za, ha, ya, q, Fn, Ft, ce, se)
+    _band_displacements(T_bb, rows, q, 3 * na, a, na, y_band)
+    _band_gaps(consts[0], cp_b, sp_b, x_B, z_B, h_t, y_band, gap)
+    return ya
+
+
+@kernel
+def _settle(st, nb, y_band, warm_y, last, active, start_set):
+    """The warm start of the next solve: this one's displacements and contact set, and whether the set moved."""
+    st[STATE_HAS_WARM] = 1
+    st[STATE_WARM_NB] = nb
+    warm_y[:nb, :] = y_band
+    st[STATE_SET_MOVED] = 0
+    for p in range(nb):
+        last[p] = 1 if active[p] else 0
+        if active[p] != start_set[p]:
+            st[STATE_SET_MOVED] = 1
 
 
 @kernel
@@ -380,8 +550,8 @@ def _results(R_e, phi_b, sp_b, active, gap, a, na, Fn, Ft, ce, se, ya, total_new
 
 
 @kernel
-def solve_kernel(R_l, m, z_band, phi, offset, T_bb, consts, geo, st, warm_y, key_mask, lu_taa, lu_m, lu_piv, res,
-                 out_a, out_node):
+def solve_kernel(R_l, m, z_band, phi, offset, T_bb, consts, geo, st, warm_y, key, key_d, lu_taa, lu_m, lu_piv,
+                 res, out_a, out_node):
     """One contact solve on the band of 2m + 1 nodes centred on node 0 (compiled, GIL released).
 
     Args:
@@ -393,8 +563,10 @@ def solve_kernel(R_l, m, z_band, phi, offset, T_bb, consts, geo, st, warm_y, key
         consts: tread constants (R, k_E, k_G, mu); geo: (R_e [m], h0 [m], N).
         st: integer state (warm start, factorised set; see ``STATE_HAS_WARM`` ...), updated.
         warm_y: displacements of the last solution's band, (>= nb, 3), updated.
-        key_mask: the factorised set (mask over its band), updated; lu_taa, lu_m, lu_piv: its T_aa and LU
-            factors (column-major, flat), updated.
+        key: the factorised set's band positions in the order of its unknowns and the last contact set (sections
+            ``KEY_POS``, ``KEY_LAST``, each of the largest band's size), updated; key_d: the factorised set's D
+            blocks (9 per node), updated; lu_taa, lu_m, lu_piv: its T_aa and LU factors (column-major, flat),
+            updated.
         res: results (status, Fz, Fx_nominal, My, contact length, Newton iterations, complementarity gap,
             nodes in contact, failure detail, contact sets solved, Jacobian factorisations), written.
         out_a: band positions of the contact nodes, front to rear, written [:na].
@@ -412,35 +584,35 @@ def solve_kernel(R_l, m, z_band, phi, offset, T_bb, consts, geo, st, warm_y, key
     y_band = np.zeros((nb, 3))
     active = np.zeros(nb, dtype=np.bool_)
     gap = np.empty(nb)
-    if not _start(R, cp_b, sp_b, x_B, z_B, h_t, st, warm_y, key_mask, y_band, active, gap):
+    last = key[KEY_LAST * (len(key) // N_KEY):]
+    if not _start(R, cp_b, sp_b, x_B, z_B, h_t, st, warm_y, last, y_band, active, gap):
         st[STATE_HAS_WARM] = 0
         res[RESULT_STATUS] = STATUS_CLEAR
         return
 
     # ---- active-set loop: solve on contact sets until the set is stable ------------------------------
-    seen, counts, a, rows, new_active, Fn, Ft, ce, se, q = _loop_scratch(active)
+    seen, counts, a, rows, order, orows, mark, new_active, Fn, Ft, ce, se, q = _loop_scratch(active)
     total_newton, settled, na, ya = 0, False, 0, np.empty((0, 3))
+    # a warm start after a moved set is first a trial (solved to _TRIAL_TOL; replaced by the set it proposes)
+    trial = st[STATE_HAS_WARM] != 0 and st[STATE_SET_MOVED] != 0
+    start_set = active.copy()
     for outer in range(ACTIVE_SET_MAX_ITER):
-        na = _gather_set(active, T_bb, st, key_mask, lu_taa, a, rows)
-        # Newton on the set, reusing the factorised Jacobian of the last solve while the set is unchanged
-        ca, sa, xa, za, ha, ya = _set_nodes(a, na, cp_b, sp_b, x_B, z_B, h_t, y_band)
-        status, iterations, have_lu, factorisations = newton_on_set(consts, ca, sa, xa, za, ha, ya, lu_taa, lu_m,
-                                                                    lu_piv, st[STATE_HAVE_LU] != 0)
-        st[STATE_HAVE_LU] = 1 if have_lu else 0
+        tol = _TRIAL_TOL if trial else NEWTON_TOL
+        status, iterations, factorisations, na = _solve_set(consts, active, a, gap, st, key, key_d, T_bb, cp_b, sp_b,
+                                                            x_B, z_B, h_t, y_band, lu_taa, lu_m, lu_piv, order,
+                                                            orows, mark, tol)
         total_newton += iterations
         res[RESULT_SETS] += 1
         res[RESULT_FACTORISATIONS] += factorisations
-        if status == NOT_CONVERGED:
-            res[RESULT_STATUS] = STATUS_NEWTON_FAILED
+        if status != CONVERGED:
+            res[RESULT_STATUS] = STATUS_NEWTON_FAILED if status == NOT_CONVERGED else STATUS_SINGULAR
             res[RESULT_DETAIL] = iterations
             res[RESULT_NA] = na
             return
-        if status == SINGULAR:
-            res[RESULT_STATUS] = STATUS_SINGULAR
-            return
-        _set_forces(consts, ca, sa, xa, za, ha, ya, q, Fn, Ft, ce, se)
-        _band_displacements(T_bb, rows, q, 3 * na, y_band)
-        _band_gaps(R, cp_b, sp_b, x_B, z_B, h_t, y_band, gap)
+        ya = _set_pass(consts, a, na, cp_b, sp_b, x_B, z_B, h_t, T_bb, rows, y_band, q, Fn, Ft, ce, se, gap)
+        if trial:
+            trial = _take_proposal(active, a[:na], Fn, gap, new_active, seen)
+            continue
         settled = _next_set(active, a[:na], Fn, gap, seen, counts, outer, new_active)
         if settled:
             break
@@ -452,7 +624,5 @@ def solve_kernel(R_l, m, z_band, phi, offset, T_bb, consts, geo, st, warm_y, key
     if not settled:
         res[RESULT_STATUS] = STATUS_NOT_SETTLED
         return
-    st[STATE_HAS_WARM] = 1
-    st[STATE_WARM_NB] = nb
-    warm_y[:nb, :] = y_band
+    _settle(st, nb, y_band, warm_y, last, active, start_set)
     _results(R_e, phi_b, sp_b, active, gap, a, na, Fn, Ft, ce, se, ya, total_newton, res, out_a, out_node)

@@ -7,6 +7,11 @@ its first iterate from U = 0 is the thesis's linearised system (I - T H) U = T F
 
 The factorised Jacobian is kept while the contact set is unchanged: chord iterations (linear convergence
 at a few microseconds each) until the contraction is slow, then a fresh factorisation (a full Newton step).
+When the set changes by a few nodes at the end of the order of its unknowns (a set's deepest nodes come first,
+so the ones that leave and join are last), the kept nodes' factors are bordered with the new ones
+(:func:`border_factors`: solves with the kept factors instead of a new factorisation).  The matrix factorised
+is J with its beta unknowns scaled (:data:`BETA_SCALE`), so that partial pivoting stays on the diagonal blocks
+and a set's leading factors are those of its leading block.
 
 The iteration is compiled (:func:`newton_on_set`, numba, GIL released) and called by the compiled contact
 solve of :mod:`.contact`; :func:`solve_on_set` runs it on one set from Python.  Matrices in the kernels are
@@ -24,12 +29,30 @@ from ._jit import LAPACK_GETRF, LAPACK_INT, kernel
 from .flexible_ring import RingCompliance
 from .tread import Tread, TreadGeometry, node_forces, node_jacobian
 
-NEWTON_TOL = 1e-12
+#: the estimated error [m or rad] at which chord iterations stop.  1e-12 before issue 13's bordered factors and
+#: trial sets; at 1e-12 the iteration path showed in three small figures of the scenarios at 1e-9 of themselves
+#: (a 0.13 N TFV harmonic of the LSU run, a rim mode's damping ratio, a Sobol index of 4.5e-5: 1e-12 left them
+#: 9.1e-9, 1.2e-9 and 9.5e-8 off the solution at 1e-15); at 1e-13 every figure of the scenarios is within 2.3e-10 of
+#: it, for about 4 % more time on the rough road
+NEWTON_TOL = 1e-13
 NEWTON_ACCEPT = 1e-9
 NEWTON_MAX_ITER = 40
+#: chord iterations whose contraction rate exceeds this take a fresh Jacobian.  0.3 before the bordered factors
+#: (:func:`border_factors`): those keep a factorisation over many contact sets, and on the LSU drum, whose state
+#: drifts slowly, the rate then crept to 0.3 without reaching it (one LSU evaluation: 8111 chord solves in 833
+#: Newton runs at 0.3, 3622 before the bordering; 0.15 gives back the evaluation's time, 77 ms, and no change on the
+#: rough road)
+CHORD_REFRESH_RATE = 0.15
 
 #: base of the pivot indices of :func:`factorise` (LAPACK's are 1-based)
 PIVOT_BASE = 1 if LAPACK_GETRF is not None else 0
+
+#: the scale of the beta unknowns in the factorised Newton matrix S J S^-1 (S = 1 on u, v and this on beta; a
+#: power of two, so the scaling is exact): J's beta rows carry the ring's rotation under every node's radial
+#: force (entries up to 15 in a u column, whose diagonal is about 3), so partial pivoting on J itself takes its
+#: pivots from the beta rows of other nodes; scaled, the pivots stay on the diagonal blocks and the factors of a
+#: set's leading nodes are those of its leading block (what :func:`border_factors` needs)
+BETA_SCALE = 2.0 ** -7
 
 #: status codes of :func:`newton_on_set`
 CONVERGED, NOT_CONVERGED, SINGULAR = 0, 1, 2
@@ -102,7 +125,7 @@ def solve_on_set(tread: Tread, geom: TreadGeometry, y: np.ndarray, T_aa: np.ndar
     ya = np.array(y, dtype=float).reshape(-1, 3)
     g = [np.ascontiguousarray(v, dtype=float) for v in geom]
     status, iterations, have_lu, _f = newton_on_set(tread.constants(), np.cos(g[0]), np.sin(g[0]), g[1], g[2], g[3],
-                                                    ya, taa, lu_m, piv, lu is not None)
+                                                    ya, taa, lu_m, piv, np.empty(9 * len(ya)), lu is not None)
     if status == SINGULAR:
         raise ContactError(f"singular contact Jacobian (R_l = {R_l:.6f} m)")
     return NewtonOutcome(ya, (lu_m, piv) if have_lu else None, status == CONVERGED, int(iterations))
@@ -209,7 +232,204 @@ def lu_solve(A, n, piv, b):
 
 
 @kernel
-def newton_on_set(consts, cp, sp, x_B, z_B, h_t, y, taa, lu, piv, have_lu):
+def _newton_matrix(taa, D, n, lu, key_d):
+    """The Newton matrix I - T_aa D into lu (column-major), and the blocks of D into key_d (9 per node).
+
+    D is block diagonal: column 3k+j of T_aa D is sum_i T_aa[:, 3k+i] D[k, i, j].
+    """
+    for k in range(n // 3):
+        c0, c1, c2 = (3 * k) * n, (3 * k + 1) * n, (3 * k + 2) * n
+        for j in range(3):
+            d0, d1, d2 = D[k, 0, j], D[k, 1, j], D[k, 2, j]
+            col = (3 * k + j) * n
+            for i in range(n):
+                lu[i + col] = -(taa[i + c0] * d0 + taa[i + c1] * d1 + taa[i + c2] * d2)
+            if j == 2:
+                for i in range(n):
+                    lu[i + col] *= 1.0 / BETA_SCALE
+            for i in range(2, n, 3):
+                lu[i + col] *= BETA_SCALE
+            lu[3 * k + j + col] += 1.0
+            for r in range(3):
+                key_d[9 * k + 3 * r + j] = D[k, r, j]
+
+
+@kernel
+def prefix_factors_valid(piv, m):
+    """True when the first m rows and columns of factors from :func:`factorise` are the LU factors of the matrix's
+    leading m x m block (no row interchange of the first m steps brought in a row beyond m)."""
+    for k in range(m):
+        if piv[k] - PIVOT_BASE >= m:
+            return False
+    return True
+
+
+@kernel
+def _scale(beta_row, beta_col):
+    """The factor of an entry of J in S J S^-1 (:data:`BETA_SCALE`)."""
+    f = BETA_SCALE if beta_row else 1.0
+    return f * (1.0 / BETA_SCALE) if beta_col else f
+
+
+@kernel
+def _scale_column(col, m, beta_col):
+    """A column of J (its first m rows) to S J S^-1, in place (:data:`BETA_SCALE`)."""
+    if beta_col:
+        for i in range(m):
+            col[i] *= 1.0 / BETA_SCALE
+    for i in range(2, m, 3):
+        col[i] *= BETA_SCALE
+
+
+@kernel
+def _dot(a, b):
+    """Sum of a[i] b[i] in four interleaved partial sums (a dot product's chain of additions is its latency)."""
+    n = len(a)
+    s0 = s1 = s2 = s3 = 0.0
+    i = 0
+    while i + 4 <= n:
+        s0 += a[i] * b[i]
+        s1 += a[i + 1] * b[i + 1]
+        s2 += a[i + 2] * b[i + 2]
+        s3 += a[i + 3] * b[i + 3]
+        i += 4
+    while i < n:
+        s0 += a[i] * b[i]
+        i += 1
+    return (s0 + s1) + (s2 + s3)
+
+
+@kernel
+def _relayout(lu, n_old, m, n):
+    """Move the leading m x m block of the column-major matrix in ``lu`` from leading dimension n_old to n, in place
+    (m <= min(n_old, n); the order of the copies never overwrites an entry not yet moved)."""
+    if n > n_old:
+        for c in range(m - 1, -1, -1):
+            for i in range(m - 1, -1, -1):
+                lu[c * n + i] = lu[c * n_old + i]
+    elif n < n_old:
+        for c in range(m):
+            for i in range(m):
+                lu[c * n + i] = lu[c * n_old + i]
+
+
+@kernel
+def _border_columns(lu, piv, m, n, taa, D_new):
+    """U12 = L^-1 P J_KN of :func:`border_factors` (column-major, leading dimension m), J_KN = -T_KN D_N scaled."""
+    k = n - m
+    U12 = np.empty(m * k)
+    for j in range(k):
+        node, c = j // 3, j % 3
+        col = U12[j * m:(j + 1) * m]
+        col[:] = 0.0
+        for r in range(3):
+            d = D_new[node, r, c]
+            tcol = taa[(m + 3 * node + r) * n:(m + 3 * node + r) * n + m]
+            for i in range(m):
+                col[i] -= tcol[i] * d
+        _scale_column(col, m, c == 2)
+        for kk in range(m):                  # P: the kept factors' row interchanges
+            p = piv[kk] - PIVOT_BASE
+            if p != kk:
+                col[kk], col[p] = col[p], col[kk]
+        for kk in range(m - 1):              # L: unit lower
+            ck = col[kk]
+            below = col[kk + 1:m]
+            lcol = lu[kk * n + kk + 1:kk * n + m]
+            for i in range(m - 1 - kk):
+                below[i] -= lcol[i] * ck
+    return U12
+
+
+@kernel
+def _border_rows(lu, m, n, taa, key_d):
+    """L21 = J_NK U^-1 of :func:`border_factors`, shape (n - m, m), J_NK = -T_NK D_K scaled (D_K from key_d)."""
+    k = n - m
+    L21 = np.zeros((k, m))
+    for node in range(m // 3):               # J_NK, reading T by columns
+        for r in range(3):
+            tcol = taa[(3 * node + r) * n + m:(3 * node + r + 1) * n]
+            for c in range(3):
+                d = key_d[9 * node + 3 * r + c]
+                for row in range(k):
+                    L21[row, 3 * node + c] -= tcol[row] * d
+    ut = np.empty(m * m)                     # U by rows (row c in ut[c m:(c + 1) m]), for the row solves
+    for j in range(m):
+        for c in range(j + 1):
+            ut[c * m + j] = lu[c + j * n]
+    for row in range(k):                     # x U = J_NK[row], forward by the rows of U
+        x = L21[row]
+        for c in range(m):
+            x[c] *= _scale(row % 3 == 2, c % 3 == 2)
+        for c in range(m):
+            x[c] /= ut[c * m + c]
+            xc = x[c]
+            rest = x[c + 1:m]
+            urow = ut[c * m + c + 1:(c + 1) * m]
+            for i in range(m - 1 - c):
+                rest[i] -= xc * urow[i]
+    return L21
+
+
+@kernel
+def border_factors(lu, piv, n_old, m, taa, n, D_new, key_d):
+    """Extend LU factors of a Newton matrix to unknowns appended to its first m (in place, with the new order n).
+
+    ``lu``, ``piv`` hold P J = L U of a set's Newton matrix J (order n_old, column-major); its first m unknowns
+    (whole nodes, :func:`prefix_factors_valid`) stay, and the nodes of the unknowns m..n-1 are appended.  The
+    appended matrix is J' = [[J_KK, J_KN], [J_NK, J_NN]], J_KK the kept block (its D at the factorisation, from
+    ``key_d``), J_KN = -T_KN D_N, J_NK = -T_NK D_K, J_NN = I - T_NN D_N with the appended nodes' current D_N; its
+    factors are the kept ones bordered: U12 = L^-1 P J_KN, L21 = J_NK U^-1, and the Schur complement
+    S = J_NN - L21 U12 factorised with pivoting (P_S), L21 permuted by P_S.  Cost: solves with the kept factors
+    for 2 (n - m) right-hand sides instead of a new factorisation of order n.
+
+    Args:
+        lu, piv: the factors (leading dimension n_old), overwritten by those of J' (leading dimension n).
+        n_old: order of the old factors; m: unknowns kept (a multiple of 3).
+        taa: T of the new set, column-major, order n.
+        n: order of J'.
+        D_new: D blocks of the appended nodes, shape ((n - m) / 3, 3, 3).
+        key_d: D blocks of the set's nodes (9 per node): read for the kept nodes, written for the appended ones.
+
+    Returns:
+        False when S is singular (the factors are then invalid).
+    """
+    k = n - m
+    _relayout(lu, n_old, m, n)               # the kept factors, now at leading dimension n
+    if k == 0:
+        return True                          # nodes only left: the kept factors are the set's
+    U12 = _border_columns(lu, piv, m, n, taa, D_new)
+    L21 = _border_rows(lu, m, n, taa, key_d)
+    S = np.empty(k * k)                      # J_NN - L21 U12, column-major
+    for j in range(k):
+        node, c = j // 3, j % 3
+        for i in range(k):
+            acc = 0.0
+            for r in range(3):
+                acc += taa[m + i + (m + 3 * node + r) * n] * D_new[node, r, c]
+            S[i + j * k] = ((1.0 if i == j else 0.0) - acc * _scale(i % 3 == 2, c == 2)
+                            - _dot(L21[i], U12[j * m:(j + 1) * m]))
+    piv_s = np.empty(k, dtype=piv.dtype)
+    if k > 0 and factorise(S, k, piv_s) != 0:
+        return False
+    for i in range(k):                       # P_S on the rows of L21
+        p = piv_s[i] - PIVOT_BASE
+        if p != i:
+            for t in range(m):
+                L21[i, t], L21[p, t] = L21[p, t], L21[i, t]
+    for c in range(m):                       # assemble [[L\U, U12], [P_S L21, L_S\U_S]], leading dimension n
+        for i in range(k):
+            lu[c * n + m + i] = L21[i, c]
+    for j in range(k):
+        lu[(m + j) * n:(m + j) * n + m] = U12[j * m:(j + 1) * m]
+        lu[(m + j) * n + m:(m + j + 1) * n] = S[j * k:(j + 1) * k]
+        piv[m + j] = m + piv_s[j]
+    key_d[3 * m:3 * n] = D_new.reshape(3 * k)            # the appended nodes' D blocks (9 per node)
+    return True
+
+
+@kernel
+def newton_on_set(consts, cp, sp, x_B, z_B, h_t, y, taa, lu, piv, key_d, have_lu, tol=NEWTON_TOL):
     """Chord/full Newton iterations for U = T_aa Q(U) on one contact set (in place in ``y``).
 
     Args:
@@ -220,7 +440,11 @@ def newton_on_set(consts, cp, sp, x_B, z_B, h_t, y, taa, lu, piv, have_lu):
         taa: T_aa column-major in ``taa[:(3 na)^2]``.
         lu, piv: LU factors of I - T_aa D (:func:`factorise`), used if ``have_lu``, overwritten when the
             Jacobian is re-factorised; capacity >= (3 na)^2 and 3 na.
+        key_d: the blocks of D in ``lu`` (9 per node, row-major), shape (>= 9 na,); written with a fresh
+            factorisation (:func:`border_factors` needs them).
         have_lu: ``lu`` holds factors of this set's Jacobian at an earlier state (start with chord steps).
+        tol: the estimated error [m or rad] at which chord iterations stop (:data:`NEWTON_TOL`; a coarser one
+            for a trial set, whose Newton steps then stop below it too).
 
     Returns:
         (status CONVERGED / NOT_CONVERGED / SINGULAR, iterations, whether ``lu`` holds valid factors,
@@ -244,16 +468,7 @@ def newton_on_set(consts, cp, sp, x_B, z_B, h_t, y, taa, lu, piv, have_lu):
             if fresh:
                 node_jacobian(k_E, k_G, mu, r[9], r[10], r[3], r[4], r[5], r[6], r[11], r[12], D, k)
         if fresh:
-            # Newton matrix I - T_aa D, D block diagonal: column 3k+j of T_aa D is
-            # sum_i T_aa[:, 3k+i] D[k, i, j]
-            for k in range(na):
-                c0, c1, c2 = (3 * k) * n, (3 * k + 1) * n, (3 * k + 2) * n
-                for j in range(3):
-                    d0, d1, d2 = D[k, 0, j], D[k, 1, j], D[k, 2, j]
-                    col = (3 * k + j) * n
-                    for i in range(n):
-                        lu[i + col] = -(taa[i + c0] * d0 + taa[i + c1] * d1 + taa[i + c2] * d2)
-                    lu[3 * k + j + col] += 1.0
+            _newton_matrix(taa, D, n, lu, key_d)
             factorisations += 1
             if factorise(lu, n, piv) != 0:
                 return SINGULAR, iteration, False, factorisations
@@ -268,7 +483,11 @@ def newton_on_set(consts, cp, sp, x_B, z_B, h_t, y, taa, lu, piv, have_lu):
                 rhs[i] += taa[i + col] * qc
         for i in range(n):
             rhs[i] = rhs[i] - yf[i]
+        for i in range(2, n, 3):
+            rhs[i] *= BETA_SCALE
         lu_solve(lu, n, piv, rhs)
+        for i in range(2, n, 3):
+            rhs[i] *= 1.0 / BETA_SCALE
         norm = 0.0
         for i in range(n):
             yf[i] += rhs[i]
@@ -276,15 +495,15 @@ def newton_on_set(consts, cp, sp, x_B, z_B, h_t, y, taa, lu, piv, have_lu):
         if fresh:
             # quadratic convergence: after a Newton step below NEWTON_ACCEPT the remaining error
             # is of the order of its square (< 1e-15 m)
-            if norm < NEWTON_ACCEPT:
+            if norm < max(NEWTON_ACCEPT, tol):
                 return CONVERGED, iteration, have_lu, factorisations
         else:
             has_rho = has_prev and prev_norm != 0.0
             rho = norm / prev_norm if has_rho else 0.0
             # linear convergence at rate rho: remaining error ~ rho / (1 - rho) * step
-            if norm < NEWTON_TOL * 1e-1 or (has_rho and rho < 0.5 and rho / (1.0 - rho) * norm < NEWTON_TOL):
+            if norm < tol * 1e-1 or (has_rho and rho < 0.5 and rho / (1.0 - rho) * norm < tol):
                 return CONVERGED, iteration, have_lu, factorisations
-            if has_rho and rho > 0.3:
+            if has_rho and rho > CHORD_REFRESH_RATE:
                 have_lu = False          # slow contraction: fresh Jacobian next iteration
         prev_norm = norm
         has_prev = True
