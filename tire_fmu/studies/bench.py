@@ -248,7 +248,9 @@ def cleat_fmu_figures(args=None) -> list[Figure]:
     from ..simulation.fmu_cache import shared_runner
 
     runner = shared_runner()
-    repeat = _repeat(args, 2, 5)
+    # best of 15: a run lasts about 12 ms, so one busy moment of a shared machine is a large part of it (best of 5
+    # scattered from 0.043 to 0.062 between runs of the same build; best of 15, 0.040 to 0.041)
+    repeat = _repeat(args, 2, 15)
     sec = "cleat 0.4 LI / 30 km/h through the FMU, 360 nodes / 30 modes (reset + initialisation + steps)"
     out = []
     for dt in (5e-4, 1e-3):
