@@ -55,7 +55,8 @@ from typing import Callable
 import numpy as np
 
 from ._jit import LAPACK_INT
-from .contact_kernel import (ACTIVE_SET_MAX_ITER, KEY_POS, N_KEY, N_RESULTS, N_STATE, OUT_B, OUT_FN, OUT_FT, OUT_PS, OUT_PT, OUT_U,
+from .contact_kernel import (ACTIVE_SET_MAX_ITER, KEY_POS, N_KEY, N_RESULTS, N_STATE, OUT_B, OUT_FN, OUT_FT, OUT_PS,
+                             OUT_PT, OUT_U,
                              RESULT_DETAIL, RESULT_FX, RESULT_FZ, RESULT_GAP, RESULT_ITERATIONS, RESULT_LENGTH,
                              RESULT_MY, RESULT_NA, RESULT_STATUS, STATE_HAS_KEY, STATE_HAS_WARM, STATE_HAVE_LU,
                              STATE_KEY_N, STATE_KEY_NB, STATE_WARM_NB, STATUS_CLEAR, STATUS_NEWTON_FAILED,
@@ -234,7 +235,7 @@ class ContactSolver:
         self._key[:] = key
         self._key_d[:len(key_d)] = key_d
         if st[STATE_HAS_KEY]:
-            # T_aa of the factorised set, in the order of its unknowns, gathered from the band block as the kernel does
+            # T_aa of the factorised set in the order of its unknowns, gathered from the band block as the kernel does
             m = int(st[STATE_KEY_NB]) // 2
             T_bb = self._blocks.band(np.arange(-m, m + 1) % self.n_nodes)
             pos = key[KEY_POS * self._nb_max:KEY_POS * self._nb_max + int(st[STATE_KEY_N])]
@@ -248,9 +249,8 @@ class ContactSolver:
     def kernel_buffers(self) -> tuple:
         """The arrays :func:`solve_kernel` takes besides the input and the band, as they are now: (phi, tread offset,
         tread constants, geometry, state, warm displacements, factorised and last sets, D blocks, T_aa, LU factors,
-        pivots, results,
-        contact positions, per-node output), then the cell of the band search's
-        outer radius.  The LU buffers grow (:meth:`ensure_band_capacity`): ask again after that."""
+        pivots, results, contact positions, per-node output), then the cell of the band search's outer radius.
+        The LU buffers grow (:meth:`ensure_band_capacity`): ask again after that."""
         return (self.phi, self.tread_offset, self._consts, self._geo, self._st, self._warm_y, self._key, self._key_d,
                 self._lu_taa, self._lu_m, self._lu_piv, self._res, self._out_a,
                 self._out_node, self._r_out_cell)

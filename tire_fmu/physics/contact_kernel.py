@@ -121,17 +121,7 @@ def _next_set(active, a, Fn, gap, seen, counts, outer, new_active):
     na = len(a)
     n_seen = counts[0]
     accepting = counts[1] != 0
-    # hysteresis (1e-10 m of gap, 1e-6 N of tension) so that a node exactly at the edge does not
-    # flip forever; both are far below any output resolution
-    for p in range(nb):
-        new_active[p] = gap[p] < -_GAP_HYSTERESIS if not active[p] else True
-    for i in range(na):
-        new_active[a[i]] = Fn[i] < _TENSION_HYSTERESIS
-    same = True
-    for p in range(nb):
-        if new_active[p] != active[p]:
-            same = False
-            break
+    same = _proposed_set(active, a, Fn, gap, new_active)
     if same or accepting:
         return True
     known = False
@@ -373,9 +363,11 @@ def _border(consts, n_pre, na, ca, sa, xa, za, ha, ya, st, key_d, lu_taa, lu_m, 
 
 @kernel
 def _proposed_set(active, a, Fn, gap, new_active):
-    """The rules of :func:`_next_set` without its cycle guard: nodes in contact with a tensile force leave, free
-    nodes that penetrate join (into new_active); True when that is ``active``."""
+    """The rules of the active set, without :func:`_next_set`'s cycle guard: nodes in contact with a tensile force
+    leave, free nodes that penetrate join (into new_active); True when that is ``active``."""
     nb = len(active)
+    # hysteresis (1e-10 m of gap, 1e-6 N of tension) so that a node exactly at the edge does not
+    # flip forever; both are far below any output resolution
     for p in range(nb):
         new_active[p] = gap[p] < -_GAP_HYSTERESIS if not active[p] else True
     for i in range(len(a)):
@@ -389,11 +381,10 @@ def _proposed_set(active, a, Fn, gap, new_active):
 @kernel
 def _take_proposal(active, a, Fn, gap, new_active, seen):
     """After a trial set: the set to solve exactly, the trial set or the one its approximate solution proposes
-    (``active`` and the first set seen, updated).  Returns False (the trial is over)."""
+    (``active`` and the first set seen, updated)."""
     if not _proposed_set(active, a, Fn, gap, new_active) and new_active.any():
         active[:] = new_active
         seen[0, :] = active
-    return False
 
 
 @kernel
@@ -611,7 +602,8 @@ def solve_kernel(R_l, m, z_band, phi, offset, T_bb, consts, geo, st, warm_y, key
             return
         ya = _set_pass(consts, a, na, cp_b, sp_b, x_B, z_B, h_t, T_bb, rows, y_band, q, Fn, Ft, ce, se, gap)
         if trial:
-            trial = _take_proposal(active, a[:na], Fn, gap, new_active, seen)
+            _take_proposal(active, a[:na], Fn, gap, new_active, seen)
+            trial = False
             continue
         settled = _next_set(active, a[:na], Fn, gap, seen, counts, outer, new_active)
         if settled:

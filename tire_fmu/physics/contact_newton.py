@@ -233,7 +233,8 @@ def lu_solve(A, n, piv, b):
 
 @kernel
 def _newton_matrix(taa, D, n, lu, key_d):
-    """The Newton matrix I - T_aa D into lu (column-major), and the blocks of D into key_d (9 per node).
+    """The Newton matrix I - T_aa D into lu (column-major, scaled: :data:`BETA_SCALE`), and the blocks of D into
+    key_d (9 per node).
 
     D is block diagonal: column 3k+j of T_aa D is sum_i T_aa[:, 3k+i] D[k, i, j].
     """
@@ -244,11 +245,7 @@ def _newton_matrix(taa, D, n, lu, key_d):
             col = (3 * k + j) * n
             for i in range(n):
                 lu[i + col] = -(taa[i + c0] * d0 + taa[i + c1] * d1 + taa[i + c2] * d2)
-            if j == 2:
-                for i in range(n):
-                    lu[i + col] *= 1.0 / BETA_SCALE
-            for i in range(2, n, 3):
-                lu[i + col] *= BETA_SCALE
+            _scale_column(lu[col:col + n], n, j == 2)
             lu[3 * k + j + col] += 1.0
             for r in range(3):
                 key_d[9 * k + 3 * r + j] = D[k, r, j]
@@ -410,7 +407,7 @@ def border_factors(lu, piv, n_old, m, taa, n, D_new, key_d):
             S[i + j * k] = ((1.0 if i == j else 0.0) - acc * _scale(i % 3 == 2, c == 2)
                             - _dot(L21[i], U12[j * m:(j + 1) * m]))
     piv_s = np.empty(k, dtype=piv.dtype)
-    if k > 0 and factorise(S, k, piv_s) != 0:
+    if factorise(S, k, piv_s) != 0:
         return False
     for i in range(k):                       # P_S on the rows of L21
         p = piv_s[i] - PIVOT_BASE
