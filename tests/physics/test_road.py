@@ -109,6 +109,19 @@ def test_random_road_has_its_rms_and_band_and_is_reproducible():
     assert np.all(np.abs(m) <= np.abs(z).max())
 
 
+def test_random_road_segment_means_across_the_period_seam():
+    # a footprint over road coordinate 0 of a periodic road: its rear segments wrap to the profile's end.  The
+    # compiled mean (which bisects for the wrapped points instead of hunting through the whole profile) equals the
+    # 8-point Gauss rule of Profile.mean_height on np.interp of the wrapped coordinates, bit for bit
+    from tire_fmu.physics.road import Profile
+    p = profile_from_spec("random:rms=0.004,seed=1,length=200,spacing=0.002")
+    x = np.linspace(0.27, -0.27, 101)                 # front to rear, as the contact band orders its nodes
+    for s_centre in (0.05, 0.0, 199.9, 1e-3):
+        for order in (x, x[::-1]):
+            s0, s1 = s_centre + order - 0.0027, s_centre + order + 0.0027
+            assert np.array_equal(p.mean_height(s0, s1), Profile.mean_height(p, s0, s1))
+
+
 @pytest.mark.parametrize("spec,msg", [
     ("random:rms=0.004", "needs fields"),
     ("random:rms=0.004,seed=1.5", "integer"),

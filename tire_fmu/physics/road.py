@@ -106,6 +106,10 @@ def region_level(s0, s1, lo_end, lo_closed, lo_level, hi_start, hi_closed, hi_le
     return False, 0.0
 
 
+#: intervals within which :func:`_interp_mean` hunts a point's interval from the previous point's; farther, it bisects
+HUNT_STEPS = 16
+
+
 @kernel
 def _interp_mean(s0, s1, s, z, period, xg, wg):
     """Mean height over [s0_i, s1_i] of the piecewise-linear profile (s, z): the 8-point Gauss-Legendre rule of
@@ -140,7 +144,10 @@ def _interp_mean(s0, s1, s, z, period, xg, wg):
             elif x >= s[M - 1]:
                 h = z[M - 1]
             else:
-                if j < 0:
+                # hunted from the previous point's interval, bisected when that is far: where the points wrap
+                # around a periodic profile's seam (a footprint over road coordinate 0) the hunt would cross the
+                # whole profile sample by sample (100 000 samples of the benchmarks' random road: 0.15 ms a call)
+                if j < 0 or x < s[max(j - HUNT_STEPS, 0)] or x >= s[min(j + HUNT_STEPS + 1, M - 1)]:
                     j = np.searchsorted(s, x, side="right") - 1
                 while s[j + 1] <= x:
                     j += 1
