@@ -1,4 +1,4 @@
-"""Newton's method on one contact set, its LU factorisation and the band block cache."""
+"""Newton's method on one contact set, its LU factorisation and the band block cache and its generator."""
 
 import numpy as np
 from scipy.linalg import lu_factor as scipy_lu_factor
@@ -36,6 +36,23 @@ def test_newton_on_a_set_solves_the_compatibility_conditions(params):
     # chord iterations from the stored factors converge to the same solution
     again = solve_on_set(solver.tread, geom, out.y, T_aa, out.lu, R_l)
     assert again.converged and np.allclose(again.y, out.y, atol=1e-10)
+
+
+def test_band_generator_holds_every_column_of_the_band_block(params):
+    # the compiled solve reads T_bb through its block-Toeplitz generator (the ring's compliance is block-circulant
+    # and a band's nodes are consecutive): column 3 j + q of T_bb is G[q, 3 (nb - 1 - j):][:3 nb], bit for bit
+    from tire_fmu.physics.contact_kernel import _band_column
+
+    solver = ContactSolver(params, omega=60.0)                    # rolling: the kernel is not symmetric
+    blocks = ComplianceBlocks(solver.compliance)
+    for m in (3, 36, params.n_nodes // 2 + 5):                    # the last band wraps around the ring
+        nodes = np.arange(-m, m + 1) % params.n_nodes
+        nb = len(nodes)
+        T_bb, G = blocks.band(nodes), blocks.generator(nb)
+        assert G.shape == (3, 3 * (2 * nb - 1)) and G.flags.c_contiguous and blocks.generator(nb) is G
+        columns = np.column_stack([_band_column(G, nb, c) for c in range(3 * nb)])
+        assert np.array_equal(columns, T_bb)
+        assert G.nbytes == 8 * 9 * (2 * nb - 1)
 
 
 def test_lu_factorisations_match_lapack_and_solve():

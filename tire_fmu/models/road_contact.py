@@ -317,8 +317,9 @@ class Route:
         self._profile = (profile.s, profile.z) if kind in (rs.PROFILE_TABULATED, rs.PROFILE_RANDOM) else (empty, empty)
         self._runout = rc.runout_table() if rc.runout is not None and rd[rs.R_ROUTE] == rs.ROUTE_SAMPLED \
             else (empty, empty)
-        # a band's arrays (T_bb, segment base, arcs, cos phi); none yet (an F-ordered T_bb keeps one signature)
-        self._band = (np.zeros((3, 2), order="F"), empty, empty, empty, empty)
+        # a band's arrays (T_bb's generator, segment base, arcs, cos phi); none yet (a 2-d generator keeps one
+        # signature)
+        self._band = (np.zeros((3, 3)), empty, empty, empty, empty)
         self._bands: dict[int, tuple] = {}
 
     def set_band(self, m: int) -> None:
@@ -329,7 +330,7 @@ class Route:
         solver.ensure_band_capacity(band)
         if arrays is None:
             base, arc0, arc1 = self.road.segment_geometry(band.x_fwd, solver.R_e * solver.dphi)
-            arrays = (band.T_bb, np.ascontiguousarray(base, dtype=float), np.ascontiguousarray(arc0, dtype=float),
+            arrays = (band.T_gen, np.ascontiguousarray(base, dtype=float), np.ascontiguousarray(arc0, dtype=float),
                       np.ascontiguousarray(arc1, dtype=float), band.cos_phi)
             self._bands[m] = arrays
         self._band = arrays

@@ -134,14 +134,14 @@ class ContactResult:
 class _Band:
     """The candidate band of 2m + 1 nodes centred on node 0 and what depends on its size only."""
 
-    __slots__ = ("T_bb", "cos_phi", "m", "nodes", "x_fwd")
+    __slots__ = ("T_gen", "cos_phi", "m", "nodes", "x_fwd")
 
-    def __init__(self, m: int, nodes: np.ndarray, phi: np.ndarray, R_e: float, T_bb: np.ndarray):
+    def __init__(self, m: int, nodes: np.ndarray, phi: np.ndarray, R_e: float, T_gen: np.ndarray):
         self.m = m
         self.nodes = nodes          # node indices, front to rear, (nb,)
         self.x_fwd = -R_e * phi     # forward positions -R_e phi [m], (nb,)
         self.cos_phi = np.cos(phi)  # (nb,)
-        self.T_bb = T_bb            # compliance among the band nodes, (3 nb, 3 nb), column-major
+        self.T_gen = T_gen          # compliance among the band nodes: T_bb's generator (ComplianceBlocks.generator)
 
 
 class ContactSolver:
@@ -316,7 +316,7 @@ class ContactSolver:
         band = self._bands.get(m)
         if band is None:
             nodes = np.arange(-m, m + 1) % self.n_nodes
-            band = _Band(m, nodes, self.phi[nodes], self.R_e, self._blocks.band(nodes))
+            band = _Band(m, nodes, self.phi[nodes], self.R_e, self._blocks.generator(len(nodes)))
             self._bands[m] = band
         return band
 
@@ -367,7 +367,7 @@ class ContactSolver:
             raise ContactError(f"road heights under the band must have shape ({nb},), got {z.shape}")
         self._ensure_lu_capacity(9 * nb * nb)
         res = self._res
-        solve_kernel(R_l, band.m, z, self.phi, self.tread_offset, band.T_bb, self._consts, self._geo, self._st,
+        solve_kernel(R_l, band.m, z, self.phi, self.tread_offset, band.T_gen, self._consts, self._geo, self._st,
                      self._warm_y, self._key, self._key_d, self._lu_taa, self._lu_m, self._lu_piv, res, self._out_a,
                      self._out_node)
         status = res[RESULT_STATUS]

@@ -15,7 +15,7 @@ import math
 
 import numpy as np
 
-from ._jit import kernel
+from ._jit import inline_kernel, kernel
 from .contact_newton import (CONVERGED, NEWTON_TOL, NOT_CONVERGED, border_factors, newton_on_set,
                              prefix_factors_valid)
 from .tread import node_forces, node_jacobian
@@ -334,8 +334,17 @@ def _system(active, a, gap, st, key, piv, order, mark):
     return SYSTEM_FRESH, na, 0
 
 
+@inline_kernel
+def _band_column(T_gen, nb, c):
+    """Column c of the band's compliance T_bb, shape (3 nb,): a contiguous slice of its block-Toeplitz generator,
+    ``T_bb[r, 3 j + q] = T_gen[q, 3 (nb - 1 - j) + r]`` (:meth:`~.contact_newton.ComplianceBlocks.generator`)."""
+    j = c // 3
+    start = 3 * (nb - 1 - j)
+    return T_gen[c - 3 * j, start:start + 3 * nb]
+
+
 @kernel
-def _gather(order, na, T_bb, lu_taa, rows):
+def _gather(order, na, T_gen, nb, lu_taa, rows):
     """The unknown rows rows[:3 na] in T_bb of the nodes at band positions order[:na], and their block of T_bb
     gathered into lu_taa (column-major)."""
     for i in range(na):
@@ -343,9 +352,9 @@ def _gather(order, na, T_bb, lu_taa, rows):
             rows[3 * i + c] = 3 * order[i] + c
     n3 = 3 * na
     for j in range(n3):
-        cj = rows[j]
+        col = _band_column(T_gen, nb, rows[j])
         for i in range(n3):
-            lu_taa[i + j * n3] = T_bb[rows[i], cj]
+            lu_taa[i + j * n3] = col[rows[i]]
 
 
 @kernel
@@ -388,7 +397,7 @@ def _take_proposal(active, a, Fn, gap, new_active, seen):
 
 
 @kernel
-def _solve_set(consts, active, a, gap, st, key, key_d, T_bb, cp_b, sp_b, x_B, z_B, h_t, y_band, lu_taa, lu_m,
+def _solve_set(consts, active, a, gap, st, key, key_d, T_gen, cp_b, sp_b, x_B, z_B, h_t, y_band, lu_taa, lu_m,
                lu_piv, order, rows, mark, tol):
     """Newton on the contact set ``active`` (:func:`~.contact_newton.newton_on_set`), with the factors of the last
     factorised set while they serve (:func:`_system`); the solution into y_band at the set's positions.
@@ -400,7 +409,7 @@ def _solve_set(consts, active, a, gap, st, key, key_d, T_bb, cp_b, sp_b, x_B, z_
     nbm = len(key) // N_KEY
     mode, na, n_pre = _system(active, a, gap, st, key, lu_piv, order, mark)
     if mode != SYSTEM_SAME:
-        _gather(order, na, T_bb, lu_taa, rows)
+        _gather(order, na, T_gen, nb, lu_taa, rows)
     ca, sa, xa, za, ha, ya = _set_nodes(order, na, cp_b, sp_b, x_B, z_B, h_t, y_band)
     if mode == SYSTEM_BORDER:
         _border(consts, n_pre, na, ca, sa, xa, za, ha, ya, st, key_d, lu_taa, lu_m, lu_piv)
@@ -447,12 +456,13 @@ def _set_forces(consts, ca, sa, xa, za, ha, ya, q, Fn, Ft, ce, se):
 
 
 @kernel
-def _band_displacements(T_bb, rows, q, n3, a, na, y_band):
+def _band_displacements(T_gen, rows, q, n3, a, na, y_band):
     """Displacements at the band nodes off the set from the set's loads, y_band = T_ba q (written, shape (nb, 3)).
 
     A set of consecutive band positions a[:na] keeps its own rows (the Newton solution, equal to T_aa q to the
     solver's tolerance); otherwise every row is recomputed.
     """
+    nb = len(y_band)
     yb = y_band.reshape(y_band.size)
     lo, hi = 3 * a[0], 3 * (a[na - 1] + 1)
     if hi - lo != n3:
@@ -460,7 +470,7 @@ def _band_displacements(T_bb, rows, q, n3, a, na, y_band):
     yb[:lo] = 0.0
     yb[hi:] = 0.0
     for j in range(n3):
-        col = T_bb[:, rows[j]]               # a contiguous column (T_bb is column-major): vectorised
+        col = _band_column(T_gen, nb, rows[j])     # a contiguous column: vectorised
         qj = q[j]
         for i in range(lo):
             yb[i] += col[i] * qj
@@ -471,7 +481,7 @@ def _band_displacements(T_bb, rows, q, n3, a, na, y_band):
 
 
 @kernel
-def _set_pass(consts, a, na, cp_b, sp_b, x_B, z_B, h_t, T_bb, rows, y_band, q, Fn, Ft, ce, se, gap):
+def _set_pass(consts, a, na, cp_b, sp_b, x_B, z_B, h_t, T_gen, rows, y_band, q, Fn, Ft, ce, se, gap):
     """After Newton on the set a[:na] (its solution in y_band): the set's tread forces (q, F_n, F_t, cos/sin eta),
     the displacements of the other band nodes and every band node's tread gap.  Returns the set's displacements
     (na, 3), ordered."""
@@ -480,7 +490,7 @@ def _set_pass(consts, a, na, cp_b, sp_b, x_B, z_B, h_t, T_bb, rows, y_band, q, F
         for c in range(3):
             rows[3 * i + c] = 3 * a[i] + c
     _set_forces(consts, ca, sa, xa, za, ha, ya, q, Fn, Ft, ce, se)
-    _band_displacements(T_bb, rows, q, 3 * na, a, na, y_band)
+    _band_displacements(T_gen, rows, q, 3 * na, a, na, y_band)
     _band_gaps(consts[0], cp_b, sp_b, x_B, z_B, h_t, y_band, gap)
     return ya
 
@@ -541,7 +551,7 @@ def _results(R_e, phi_b, sp_b, active, gap, a, na, Fn, Ft, ce, se, ya, total_new
 
 
 @kernel
-def solve_kernel(R_l, m, z_band, phi, offset, T_bb, consts, geo, st, warm_y, key, key_d, lu_taa, lu_m, lu_piv,
+def solve_kernel(R_l, m, z_band, phi, offset, T_gen, consts, geo, st, warm_y, key, key_d, lu_taa, lu_m, lu_piv,
                  res, out_a, out_node):
     """One contact solve on the band of 2m + 1 nodes centred on node 0 (compiled, GIL released).
 
@@ -550,7 +560,8 @@ def solve_kernel(R_l, m, z_band, phi, offset, T_bb, consts, geo, st, warm_y, key
         m: half-width of the band [nodes]; band position p is node (p - m) mod N.
         z_band: road height [m] under each band node, shape (nb,).
         phi: angles of all N nodes [rad]; offset: tread run-out lambda_R [m] of all nodes (Eq. 4.119).
-        T_bb: compliance among the band nodes, (3 nb, 3 nb) column-major.
+        T_gen: compliance among the band nodes T_bb as its block-Toeplitz generator, shape (3, 3 (2 nb - 1))
+            (:meth:`~.contact_newton.ComplianceBlocks.generator`).
         consts: tread constants (R, k_E, k_G, mu); geo: (R_e [m], h0 [m], N).
         st: integer state (warm start, factorised set; see ``STATE_HAS_WARM`` ...), updated.
         warm_y: displacements of the last solution's band, (>= nb, 3), updated.
@@ -589,7 +600,7 @@ def solve_kernel(R_l, m, z_band, phi, offset, T_bb, consts, geo, st, warm_y, key
     start_set = active.copy()
     for outer in range(ACTIVE_SET_MAX_ITER):
         tol = _TRIAL_TOL if trial else NEWTON_TOL
-        status, iterations, factorisations, na = _solve_set(consts, active, a, gap, st, key, key_d, T_bb, cp_b, sp_b,
+        status, iterations, factorisations, na = _solve_set(consts, active, a, gap, st, key, key_d, T_gen, cp_b, sp_b,
                                                             x_B, z_B, h_t, y_band, lu_taa, lu_m, lu_piv, order,
                                                             orows, mark, tol)
         total_newton += iterations
@@ -600,7 +611,7 @@ def solve_kernel(R_l, m, z_band, phi, offset, T_bb, consts, geo, st, warm_y, key
             res[RESULT_DETAIL] = iterations
             res[RESULT_NA] = na
             return
-        ya = _set_pass(consts, a, na, cp_b, sp_b, x_B, z_B, h_t, T_bb, rows, y_band, q, Fn, Ft, ce, se, gap)
+        ya = _set_pass(consts, a, na, cp_b, sp_b, x_B, z_B, h_t, T_gen, rows, y_band, q, Fn, Ft, ce, se, gap)
         if trial:
             _take_proposal(active, a[:na], Fn, gap, new_active, seen)
             trial = False

@@ -66,7 +66,8 @@ class ComplianceBlocks:
     """Compliance block of the contact band, cached per band size.
 
     The band is always centred on node 0, so its block depends on its size only.  The blocks of a contact set
-    are gathered from it by the compiled solve (:func:`tire_fmu.physics.contact_kernel.solve_kernel`).
+    are gathered by the compiled solve (:func:`tire_fmu.physics.contact_kernel.solve_kernel`) from the block's
+    generator (:meth:`generator`).
 
     Args:
         compliance: the ring's block-circulant compliance.
@@ -75,6 +76,7 @@ class ComplianceBlocks:
     def __init__(self, compliance: RingCompliance):
         self.compliance = compliance
         self._band: dict[int, np.ndarray] = {}
+        self._generator: dict[int, np.ndarray] = {}
 
     def band(self, band: np.ndarray) -> np.ndarray:
         """T_bb: compliance of the band nodes among themselves, shape (3 nb, 3 nb), column-major (Fortran)."""
@@ -83,6 +85,24 @@ class ComplianceBlocks:
             T_bb = np.asfortranarray(self.compliance.block(band, band))
             self._band[len(band)] = T_bb
         return T_bb
+
+    def generator(self, nb: int) -> np.ndarray:
+        """The block-Toeplitz generator of T_bb of the band of nb = 2m + 1 nodes centred on node 0, what the
+        compiled solve reads: ``T_bb[r, 3 j + q] == G[q, 3 (nb - 1 - j) + r]``, shape (3, 3 (2 nb - 1)).
+
+        The ring's compliance is block-circulant (:meth:`RingCompliance.block` indexes one kernel by the node
+        distance), and the band's nodes are consecutive, so T_bb is block-Toeplitz: every column of it is a
+        contiguous slice of one of G's three rows.  G holds the same numbers as T_bb in 9 (2 nb - 1) values
+        instead of 9 nb^2: 10 KB instead of 0.4 MB for the 73 nodes of a rough-road band, which stays in a core's
+        L1 cache when several instances run in parallel.
+        """
+        G = self._generator.get(nb)
+        if G is None:
+            k = np.arange(2 * nb - 1)
+            K = self.compliance.kernels[:, :, (nb - 1 - k) % self.compliance.n_nodes]     # (p, q, k)
+            G = np.ascontiguousarray(K.transpose(1, 2, 0).reshape(3, 3 * (2 * nb - 1)))
+            self._generator[nb] = G
+        return G
 
 
 class NewtonOutcome(NamedTuple):

@@ -102,10 +102,10 @@ ROUTE_CALLER, ROUTE_LEVEL, ROUTE_SAMPLED = 0.0, 1.0, 2.0
 PROFILE_FLAT, PROFILE_TABULATED, PROFILE_RANDOM, PROFILE_BOX, PROFILE_STEP = 0.0, 1.0, 2.0, 3.0, 4.0
 
 # ---- the contact arrays cx of one solver (a tuple) ------------------------------------------------------------
-#: ContactSolver.kernel_buffers() (phi .. r_out cell), then the band's T_bb, segment base heights, start and end
+#: ContactSolver.kernel_buffers() (phi .. r_out cell), then the band's compliance (T_bb's generator), segment base heights, start and end
 #: arcs and cos(phi), the profile's samples (s, z), the run-out table (angle, lambda_R), the Gauss rule (x, w)
 (CX_PHI, CX_OFFSET, CX_CONSTS, CX_GEO, CX_ST, CX_WARM_Y, CX_KEY, CX_KEY_D, CX_LU_TAA, CX_LU_M, CX_LU_PIV, CX_RES,
- CX_OUT_A, CX_OUT_NODE, CX_R_OUT, CX_T_BB, CX_BASE, CX_ARC0, CX_ARC1, CX_COS, CX_PROF_S, CX_PROF_Z, CX_RO_GRID,
+ CX_OUT_A, CX_OUT_NODE, CX_R_OUT, CX_T_GEN, CX_BASE, CX_ARC0, CX_ARC1, CX_COS, CX_PROF_S, CX_PROF_Z, CX_RO_GRID,
  CX_RO_VALS, CX_XG, CX_WG) = range(26)
 N_CX = 26
 
@@ -282,7 +282,7 @@ def _solved_contact(R_l, m, z, runout, offset, r_new, tab, cx, c, w):
     if runout:
         _take_runout(offset, r_new, cx)
     res = cx[CX_RES]
-    solve_kernel(R_l, m, z, cx[CX_PHI], cx[CX_OFFSET], cx[CX_T_BB], cx[CX_CONSTS], cx[CX_GEO], cx[CX_ST],
+    solve_kernel(R_l, m, z, cx[CX_PHI], cx[CX_OFFSET], cx[CX_T_GEN], cx[CX_CONSTS], cx[CX_GEO], cx[CX_ST],
                  cx[CX_WARM_Y], cx[CX_KEY], cx[CX_KEY_D], cx[CX_LU_TAA], cx[CX_LU_M], cx[CX_LU_PIV], res, cx[CX_OUT_A],
                  cx[CX_OUT_NODE])
     status = res[RESULT_STATUS]
