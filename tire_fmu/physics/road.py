@@ -14,6 +14,7 @@ The contact solver asks for ``road.height(s_axle, x_offsets)``: the height of th
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 from pathlib import Path
@@ -553,17 +554,8 @@ class RandomProfile(Profile):
             raise RoadError(f"random road: needs 4 spacing <= wavelength_min < wavelength_max <= length, got "
                             f"spacing {spacing!r}, wavelength_min {wavelength_min!r}, "
                             f"wavelength_max {wavelength_max!r}, length {length!r} m")
-        rng = np.random.default_rng(self.seed)
-        k = np.arange(n // 2 + 1)
-        freq = k / self.length                                  # spatial frequency [cycles/m]
-        band = (freq >= 1.0 / self.wavelength_max) & (freq <= 1.0 / self.wavelength_min)
-        coef = rng.standard_normal(len(k)) + 1j * rng.standard_normal(len(k))
-        coef = np.where(band, coef / np.where(band, freq, 1.0), 0.0)   # amplitude ~ 1/n: PSD ~ n^-2
-        z = np.fft.irfft(coef, n)
-        z *= self.rms / np.sqrt(np.mean(z * z))
-        # one sample more, the first again, so that interpolation wraps around the period
-        self.s = self.spacing * np.arange(n + 1)
-        self.z = np.append(z, z[0])
+        self.s, self.z = _random_samples(self.rms, self.seed, self.wavelength_min, self.wavelength_max,
+                                         self.length, n, self.spacing)
         self._max = float(max(self.z.max(), 0.0))
 
     def height(self, s):
@@ -575,6 +567,29 @@ class RandomProfile(Profile):
 
     def max_height(self):
         return self._max
+
+
+@functools.lru_cache(maxsize=8)
+def _random_samples(rms: float, seed: int, wavelength_min: float, wavelength_max: float, length: float, n: int,
+                    spacing: float) -> tuple[np.ndarray, np.ndarray]:
+    """The samples (s, z) [m] of :class:`RandomProfile` (its period ``length``: n intervals of ``spacing``).
+
+    Remembered for the last few parameter sets: the same road is drawn again for every instance and every
+    reset of one (a 200 m road at 2 mm: 3.5 ms of random numbers and FFT under the GIL, as long as the rest of
+    an initialisation), and the samples are a pure function of the parameters.  The profiles of one parameter
+    set share the arrays, which nothing writes to.  (They are not flagged read-only: ``np.interp`` copies a
+    read-only sample array on every call, 0.1 ms for these.)
+    """
+    rng = np.random.default_rng(seed)
+    k = np.arange(n // 2 + 1)
+    freq = k / length                                       # spatial frequency [cycles/m]
+    band = (freq >= 1.0 / wavelength_max) & (freq <= 1.0 / wavelength_min)
+    coef = rng.standard_normal(len(k)) + 1j * rng.standard_normal(len(k))
+    coef = np.where(band, coef / np.where(band, freq, 1.0), 0.0)   # amplitude ~ 1/n: PSD ~ n^-2
+    z = np.fft.irfft(coef, n)
+    z *= rms / np.sqrt(np.mean(z * z))
+    # one sample more, the first again, so that interpolation wraps around the period
+    return spacing * np.arange(n + 1), np.append(z, z[0])
 
 
 class Road:
