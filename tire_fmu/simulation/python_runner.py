@@ -9,6 +9,8 @@ from __future__ import annotations
 
 from typing import Any, Mapping, Sequence
 
+import numpy as np
+
 from ..interface import DISCARD, ERROR, OK, STATUS_NAMES, WARNING
 from ..models.instance import TireInstance
 from ..models.registry import DEFAULT_MODEL
@@ -72,6 +74,29 @@ class PythonRunner(Runner):
     def exit_initialisation(self) -> None:
         self._check("fmi2ExitInitializationMode", self.instance.exit_initialisation())
         self.state = "stepping"
+
+    def _step_loop(self, names, data, dt, outputs, start_time, bar=None):
+        """:meth:`Runner._step_loop` through the instance's fast calls (``set_many``, ``values_of``), as the FMU
+        adapter calls them: no per-step dictionaries (run() has checked that ``names`` are inputs)."""
+        inst = self.instance
+        if not (hasattr(inst, "set_many") and hasattr(inst, "values_of")):
+            return super()._step_loop(names, data, dt, outputs, start_time, bar)
+        names, outs = tuple(names), tuple(outputs)
+        result = np.empty((len(outs), data.shape[1]))
+        set_many, do_step, values_of = inst.set_many, inst.do_step, inst.values_of
+        for k in range(data.shape[1]):
+            t = self.time
+            if names:
+                set_many(names, data[:, k].tolist())
+            status = do_step(t, dt)
+            if status > WARNING:
+                raise RunError("fmi2DoStep", status, t, self.messages)
+            self.time = t + dt
+            if outs:
+                result[:, k] = values_of(outs)
+            if bar is not None and k % 100 == 99:
+                bar.update(100)
+        return result
 
     def step(self, dt: float, inputs: Mapping[str, float] | None = None) -> None:
         """Set inputs (if any) and advance one communication step of ``dt`` [s]."""
