@@ -11,8 +11,10 @@ One figure per goal of issue 13, each with its verdict, measured through the FMU
   builder in a temporary folder), the same master loop in the same run, interleaved; goal <= 8;
 - 2 and 4 tire instances (rough road, 0.3 s each) stepped from as many threads over the same run one after the
   other (throughput ratio), through fmpy FMU instances and through Python runners; goal >= 1.6 for 2 instances
-  (2 cores; other load on the machine caps it: the 1-minute load average is printed, and as a control the same
-  ratio of a trivial loop compiled with the GIL released, which is what the machine gives at that moment);
+  (2 cores; other load on the machine caps it: the 1-minute load average is printed, and as controls the same
+  ratio of two trivial loops compiled with the GIL released, a latency-bound and a throughput-bound one, which
+  is what the machine gives at that moment: two hyperthreads of one core give about 2 for the first and much
+  less for the second; best of 5 interleaved pairs, 3 with ``--quick``);
 - first instantiation + initialisation of the FMU in a fresh process, compile cache warm (goal <= 3 s) and cold
   (a temporary ``TIRE_FMU_NUMBA_CACHE``: compiles every kernel; documented, no goal; not with ``--quick``);
 - one LSU evaluation (axle-height search + 3 revolutions at 60 rpm) through the FMU; goal <= 0.1 s;
@@ -343,9 +345,16 @@ def _scaling(runners: list, inputs: dict, settings: dict, repeat: int) -> float:
     return _seq_over_par(calls, repeat)
 
 
-def _ceiling(seconds: float = 0.3) -> float:
-    """Threaded / sequential throughput of 2 threads of a trivial loop compiled with the GIL released: the
-    scaling that other load on the machine leaves, against which the tire's ratios are to be read."""
+def _ceiling(seconds: float = 0.3) -> tuple[float, float]:
+    """Threaded / sequential throughput of 2 threads of two trivial loops compiled with the GIL released: the
+    scaling that the machine gives at that moment, against which the tire's ratios are to be read.
+
+    Returns:
+        (latency-bound, throughput-bound): one dependent chain of square roots, which leaves a core's execution
+        ports mostly idle, and 16 independent multiply-add chains, which fill them.  Two free cores give 2 for
+        both; two hyperthreads of one core (or cores shared with a neighbour's load) give about 2 for the
+        first and much less for the second (1.25 was measured on the machine of issue 13's closing note).
+    """
     import numba
 
     @numba.njit(nogil=True)
@@ -355,11 +364,22 @@ def _ceiling(seconds: float = 0.3) -> float:
             s += math.sqrt(i + 1.0)
         return s
 
-    spin(10)
-    t0 = time.perf_counter()
-    spin(1_000_000)
-    n = max(1, int(1e6 * seconds / max(time.perf_counter() - t0, 1e-9)))
-    return _seq_over_par([functools.partial(spin, n)] * 2, 2)
+    @numba.njit(nogil=True)
+    def chains(n):
+        a = np.ones(16)
+        for _ in range(n):
+            for k in range(16):
+                a[k] = a[k] * 0.9999999 + 1e-9
+        return a.sum()
+
+    out = []
+    for loop in (spin, chains):
+        loop(10)
+        t0 = time.perf_counter()
+        loop(100_000)
+        n = max(1, int(1e5 * seconds / max(time.perf_counter() - t0, 1e-9)))
+        out.append(_seq_over_par([functools.partial(loop, n)] * 2, 3))
+    return out[0], out[1]
 
 
 def thread_figures(args=None) -> list[Figure]:
@@ -369,11 +389,14 @@ def thread_figures(args=None) -> list[Figure]:
     from ..simulation.python_runner import PythonRunner
 
     settings, inputs, _sim = rough_case(1e-3, 0.3)
-    repeat = _repeat(args, 2, 3)
+    repeat = _repeat(args, 3, 5)
     fmu = ensure_fmu()
-    sec = (f"rough road, 0.3 s per instance, threaded / sequential throughput ({os.cpu_count()} cores; "
-           f"1-min load average {os.getloadavg()[0]:.1f} before)")
-    out = [Figure("control: a trivial GIL-free loop in 2 threads (what the machine gives now)", _ceiling(), "x",
+    sec = (f"rough road, 0.3 s per instance, threaded / sequential throughput, best of {repeat} interleaved pairs "
+           f"({os.cpu_count()} cores; 1-min load average {os.getloadavg()[0]:.1f} before)")
+    latency, throughput = _ceiling()
+    out = [Figure("control: a latency-bound GIL-free loop in 2 threads (what the machine gives now)", latency, "x",
+                  section=sec),
+           Figure("control: a throughput-bound GIL-free loop in 2 threads (2 on two free cores)", throughput, "x",
                   section=sec)]
     for count in (2, 4):
         fmus = [FmuRunner(fmu, instance_name=f"thread_{k}") for k in range(count)]
