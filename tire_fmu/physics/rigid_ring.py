@@ -96,6 +96,11 @@ class TreadForce(NamedTuple):
     sliding: bool
 
 
+#: half-width [m] of the first bracket of the static belt displacement around the previous iteration's
+#: (:meth:`RigidRing._static_dz`); the search falls back to the whole range when the root is not inside
+STATIC_GUESS_BRACKET = 1e-6
+
+
 class RigidRing:
     """Right-hand side and Jacobian of the rigid-ring equations with a prescribed axle.
 
@@ -225,8 +230,9 @@ class RigidRing:
         w = V / self.R_e                # rim spin of the rotating dampers, corrected for the steady slip below
         dx = 0.0
         theta_r = -T / p.k_btheta
+        dz = None
         for _ in range(8):
-            dz = self._static_dz(contact_at, dx, w, dz_min)
+            dz = self._static_dz(contact_at, dx, w, dz_min, dz)
             c = contact_at(dx, dz)
             Fx = (self._rolling_moment(c, w) + T) / self.R_e   # belt torque balance, theta_r = -T / k_btheta
             w_new = self._steady_slip(c, Fx, V, T)[1]
@@ -278,14 +284,24 @@ class RigidRing:
             V_sx = 0.0
         return F_s, (V - V_sx) / self.R_e
 
-    def _static_dz(self, contact_at, dx: float, w: float, dz_min: float) -> float:
-        """Vertical belt displacement [m] of the static equilibrium at a given dx."""
+    def _static_dz(self, contact_at, dx: float, w: float, dz_min: float, guess: float | None = None) -> float:
+        """Vertical belt displacement [m] of the static equilibrium at a given dx.
+
+        ``guess``: the root at the previous (dx, w) of :meth:`static_state`'s iteration, which moves it by
+        micrometres: the root is first bracketed within :data:`STATIC_GUESS_BRACKET` of it, so that the contact
+        solves stay next to each other (warm starts of a few Newton iterations instead of new contact sets).
+        """
         p = self.params
         g = self.gravity
 
         def resid(dz):
             cc = contact_at(dx, dz)
             return p.k_bz * dz + p.c_bz * w * dx - cc.Fz + p.m_b * g
+        if guess is not None:
+            lo, hi = max(guess - STATIC_GUESS_BRACKET, dz_min), guess + STATIC_GUESS_BRACKET
+            r_lo = resid(lo)
+            if r_lo < 0 < resid(hi):
+                return brentq(resid, lo, hi, xtol=1e-13, rtol=1e-15, maxiter=200)
         # resid is increasing in dz: bracket between a belt 10 mm below the rim centre (or at the
         # penetration limit) and the sidewall deflection that carries the largest possible contact force
         lo = max(-0.01, dz_min)
