@@ -68,6 +68,28 @@ def test_static_state_is_an_equilibrium(params):
     assert My == pytest.approx(-T, rel=1e-9)
 
 
+def test_static_dz_from_a_guess_is_the_root_of_the_whole_range(params):
+    # closed form for the linear contact above: k_bz dz + c_bz w dx - (3000 + K dz) + m_b g = 0
+    ring = RigidRing(params, params.R, gravity=9.81, airborne_time=5e-4)
+    dx, w = 2e-5, 30.0
+    exact = (3000.0 - params.c_bz * w * dx - params.m_b * 9.81) / (params.k_bz - K)
+    calls = []
+
+    def contact_at(x, dz):
+        calls.append(dz)
+        return contact_of(dz)
+
+    whole = ring._static_dz(contact_at, dx, w, -0.02)
+    n_whole, calls[:] = len(calls), []
+    near = ring._static_dz(contact_at, dx, w, -0.02, guess=exact + 3e-7)      # inside the guess's bracket
+    evaluated = list(calls)
+    far = ring._static_dz(contact_at, dx, w, -0.02, guess=exact + 1e-3)       # outside: the whole range again
+    for dz in (whole, near, far):
+        assert dz == pytest.approx(exact, rel=0, abs=1e-13)
+    # the guessed search stays within the bracket around the guess, its ends included (warm contact solves)
+    assert max(abs(dz - (exact + 3e-7)) for dz in evaluated) <= 1e-6 * (1 + 1e-9) and len(evaluated) <= n_whole
+
+
 @pytest.mark.parametrize("Fs", [0.9 * 3 * 3000.0, 1.5 * 3 * 3000.0, -2.0 * 3 * 3000.0])
 def test_jacobian_near_and_at_the_friction_limit(params, Fs):
     # near full sliding (|z| = 0.9) and in it (|z| > 1, slip input cut where it drives the state outward)
