@@ -88,3 +88,26 @@ def test_compiled_route_of_boxes_and_steps_is_the_python_route_bit_for_bit(param
     assert n_compiled == 0 and n_python == 240             # one contact per grid interval (h = dt)
     assert np.abs(compiled[:, 2] - 3000.0).max() > 200.0    # the obstacle changes the load
     assert np.array_equal(compiled, python)
+
+
+@pytest.mark.parametrize("config", [
+    {"road_profile": "random:rms=0.004,seed=1,length=20,spacing=0.002"},                       # sampled
+    {"road_profile": {"type": "rectangular_cleat", "height": 0.01, "width": 0.02, "position": 0.0},
+     "drum_radius": 1.0},                                                                    # box on a drum
+    {"drum_radius": 1.0, "rro_profile": "harmonics:1=0.0003@20,3=0.0001@-40"},                  # run-out
+    {"road_profile": {"type": "trapezoidal_cleat", "height": 0.01, "top_width": 0.01, "ramp_length": 0.01,
+                      "position": 0.0}},                                                     # Python route
+])
+def test_static_equilibrium_contacts_by_the_compiled_route_are_the_python_routes(params, config):
+    # the static equilibrium evaluates its contacts by the step's compiled route (one GIL-free call each); it
+    # must give RoadContact.contact's forces bit for bit (the same sequence of solves, so the same warm starts),
+    # and the Python route where the kernel has none
+    speed = 30 / 3.6
+    compiled, python = (CoupledTireModel(params, ModelConfig(**config)) for _ in range(2))
+    R0 = params.R + params.h0
+    for dx, R_belt in ((0.0, R0 - 0.02), (1e-4, R0 - 0.02), (2e-4, R0 - 0.025), (0.0, R0 + 0.05),
+                       (0.0, R0 - 0.02)):
+        by_route = compiled._route_contact(dx, R_belt, 0.0, speed)
+        assert by_route == python.road_contact.contact(0.0, dx, R_belt, 0.0, speed, 0.0)
+        assert type(by_route.n) is int and (by_route.n == 0) == (R_belt > R0)
+    assert by_route.Fz > 1000.0

@@ -126,6 +126,11 @@ def n1_stiffness_increment(params: TireParameters) -> float:
     return 1.0 / (math.pi * p.R * (c1 - 1.0 / p.k_bz)) - k1
 
 
+def _forces_of(v: np.ndarray) -> ContactForces:
+    """The contact forces of a kernel's contact vector (``C_FZ`` .. ``C_N``)."""
+    return ContactForces(float(v[0]), float(v[1]), float(v[2]), float(v[3]), float(v[4]), int(v[5]))
+
+
 class CoupledTireModel:
     """Coupled rigid-flexible ring tire with a prescribed axle (see module docstring).
 
@@ -161,6 +166,8 @@ class CoupledTireModel:
         self._st = np.zeros(rs.N_STATE)
         self._backup = np.zeros(rs.N_STATE)
         self._w = np.zeros(rs.N_WORK)
+        self._contact_c = np.zeros(rs.N_CONTACT)        # contact forces and work of _route_contact
+        self._contact_w = np.zeros(rs.N_WORK)
         #: outputs (:attr:`output_fields`) of the last step whose outputs were all finite
         self.output_vector = np.zeros(rs.N_OUT)
         self.output_fields = rs.OUTPUT_FIELDS
@@ -227,8 +234,7 @@ class CoupledTireModel:
         st = self._st
 
         def contact(k):
-            v = st[k:k + 6]
-            return ContactForces(float(v[0]), float(v[1]), float(v[2]), float(v[3]), float(v[4]), int(v[5]))
+            return _forces_of(st[k:k + rs.N_CONTACT])
         return GridState(float(st[rs.T]), float(st[rs.S]), float(st[rs.PSI]), st[rs.Y:rs.Y + N_STATES].copy(),
                          float(st[rs.T_PREV]), float(st[rs.S_PREV]), st[rs.Y_PREV:rs.Y_PREV + N_STATES].copy(),
                          contact(rs.C), contact(rs.C_PREV))
@@ -266,7 +272,7 @@ class CoupledTireModel:
         z_a = v["axle_z"]
 
         def contact_at(dx, dz):
-            return self.road_contact.contact(0.0, dx, z_a + dz, lift, V, 0.0)
+            return self._route_contact(dx, z_a + dz, lift, V)
         # static equilibrium: k_bz dz + c_bz w dx = Fz_c(z_a + dz) - m_b g, -k_bx dx + c_bx w dz + F_x = 0
         dz_min = p.R + p.h0 - self.config.max_penetration + lift - z_a + 1e-6
         try:
@@ -285,6 +291,31 @@ class CoupledTireModel:
         self._initialised = True
         rs.outputs_kernel(st, self._pv, t, self._w)
         return self._step_outputs()
+
+    def _route_contact(self, dx: float, R_belt: float, lift: float, speed: float) -> ContactForces:
+        """``RoadContact.contact(0, dx, R_belt, lift, speed, 0)`` by the compiled step's route (bit for bit the same
+        forces, ``tests/models/test_road_contact.py``): one GIL-free call where the route is the kernel's, so that
+        instances initialising in parallel threads do not take turns at the GIL dozens of times; the Python
+        route where it is not (preview roads, trapezoidal and half-round cleats, single-point contact).
+
+        Raises:
+            ContactError: the solve failed.
+        """
+        route = self.road_contact.route_for(speed)
+        c, w = self._contact_c, self._contact_w
+        while True:
+            code = rs.contact_kernel(0.0, dx, R_belt, lift, 0.0, self._pv, route.rd, route.table.tab, route.arrays(),
+                                     c, w)
+            if code == rs.DONE:
+                return _forces_of(c)
+            if code == rs.NEED_POINT:
+                route.table.fill(int(w[rs.W_POINT]))
+            elif code == rs.NEED_BAND:
+                route.set_band(int(w[rs.W_POINT]))
+            elif code == rs.NEED_CONTACT:
+                return self.road_contact.contact(0.0, dx, R_belt, lift, speed, 0.0)
+            else:
+                raise ContactError(route.solver.failure_message(float(w[rs.W_COMP]), int(w[rs.W_POINT])))
 
     def axle_height_for_load(self, load: float, speed: float = 0.0, road_height: float = 0.0) -> float:
         """Axle height [m] at which the static spindle force Fz equals ``load`` [N] (flat road/drum top)."""

@@ -360,6 +360,18 @@ def _contact(s_axle, dx, R_belt, lift, psi, pv, rd, tab, cx, c, w):
 
 
 @kernel
+def contact_kernel(s_axle, dx, R_belt, lift, psi, pv, rd, tab, cx, c, w):
+    """One contact evaluation by the step's route (:func:`_contact`), called from Python: the static equilibrium's
+    (``CoupledTireModel.initialise``), one GIL-free call instead of the Python route's several.
+
+    Returns:
+        as :func:`_contact`: DONE (the forces in c[C_FZ:C_N + 1]), NEED_CONTACT, NEED_POINT, NEED_BAND or
+        CONTACT_FAILED.
+    """
+    return _contact(s_axle, dx, R_belt, lift, psi, pv, rd, tab, cx, c, w)
+
+
+@kernel
 def outputs_kernel(st, pv, t, w):
     """The outputs at time t [s] (between the last two grid points) into w[W_OUT:], and W_BAD.
 
