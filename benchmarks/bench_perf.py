@@ -14,11 +14,14 @@ time is the minimum over ``--repeat`` runs: the machine is shared and noisy):
   1 ms and at the scenario's 0.5 ms communication steps, and through the FMU (fmpy) at both.
 - ``rough``: a flat road with the random profile ``ROUGH_ROAD`` (4 mm RMS), 4000 N, 30 km/h, 1 ms steps, 1 s:
   wall time per communication step in the Python model and through the FMU (initialisation included).
+- ``init``: reset + initialisation on the rough road, one instance alone and two in two threads at once.
+- ``step_threads``: the model's compiled step in a compiled loop (no Python between steps), two models in two
+  threads against one after the other: what the machine gives the step kernel itself.
 - ``profile``: the top entries (by own time) of a cProfile of the Python cleat run at 0.5 ms.
 - ``first``: first instantiation + initialisation of the FMU in a fresh process (fmpy), with an empty compile
   cache (cold) and again (warm).
 
-Usage: ``python benchmarks/bench_perf.py [--goals] [--only contact,threads] [--repeat 5] [--json]``
+Usage: ``python benchmarks/bench_perf.py [--goals] [--only contact,threads,init,step_threads] [--repeat 5] [--json]``
 """
 
 from __future__ import annotations
@@ -32,6 +35,7 @@ import pstats
 import sys
 import tempfile
 import threading
+import time
 
 import numpy as np
 
@@ -141,6 +145,116 @@ def thread_figures(repeat: int, counts=(1, 2, 4)) -> dict:
 
 
 # ---- model level ------------------------------------------------------------------------------------------
+def init_thread_figures(repeat: int, fmu: bool) -> dict:
+    """Reset + initialisation of the rough road (static equilibrium), one instance alone and two in two threads
+    at the same moment (as every pair of the thread benchmark starts): wall time per instance, best of
+    ``repeat``, through the FMU (fmpy) or the Python runner."""
+    from tire_fmu.simulation.fmu_cache import ensure_fmu
+    from tire_fmu.simulation.fmu_runner import FmuRunner
+    from tire_fmu.simulation.python_runner import PythonRunner
+
+    settings, inputs, _ = rough_case(1e-3, 0.01)
+    first = {k: float(v[0]) for k, v in inputs.items()}
+    runners = [FmuRunner(ensure_fmu(), instance_name=f"init_{k}") if fmu else PythonRunner() for k in range(2)]
+    walls = {}
+
+    def init(k):
+        t0 = time.perf_counter()
+        runners[k].initialise(settings, first, start_time=0.0)
+        walls[k] = time.perf_counter() - t0
+
+    try:
+        init(0), init(1)                                  # warm-up
+        alone = parallel = float("inf")
+        for _ in range(repeat):
+            init(0)
+            alone = min(alone, walls[0])
+            threads = [threading.Thread(target=init, args=(k,)) for k in range(2)]
+            for th in threads:
+                th.start()
+            for th in threads:
+                th.join()
+            parallel = min(parallel, max(walls.values()))
+    finally:
+        for r in runners:
+            r.close()
+    kind = "fmu" if fmu else "python"
+    return {f"init_alone_{kind}_ms": 1e3 * alone, f"init_two_in_parallel_{kind}_ms": 1e3 * parallel}
+
+
+def step_kernel_thread_figures(pairs: int = 12) -> dict:
+    """The model's compiled step on the rough road called in a compiled loop (no Python between steps; Python only
+    for the kernel's rare table and band requests), two models in two threads against one after the other, 300
+    steps each: the median over ``pairs`` pairs of the throughput ratio and of the CPU time's growth in
+    parallel.  What the machine gives the step kernel itself, without the GIL or the FMI layer."""
+    import statistics
+
+    import numba
+
+    from tire_fmu.physics import ring_step as rs
+    from tire_fmu.simulation.python_runner import PythonRunner
+
+    @numba.njit(nogil=True)
+    def steps(n, st, w, backup, pv, rd, tab, cx, out, vin):
+        for k in range(n):
+            for i in range(len(vin)):
+                w[rs.W_NEW + i] = vin[i]
+            code = rs.step_kernel(st, w, backup, pv, rd, tab, cx, out)
+            if code != rs.DONE:
+                return k, code
+        return n, rs.DONE
+
+    settings, inputs, _ = rough_case(1e-3, 0.01)
+    first = {k: float(v[0]) for k, v in inputs.items()}
+    vin = np.array([float(inputs[k][0]) for k in ("road_height", "axle_x", "axle_z", "speed", "drive_torque")]
+                   + [1e-3])
+    models = []
+    for _ in range(2):
+        r = PythonRunner()
+        r.initialise(settings, first, start_time=0.0)
+        models.append(r.instance.model)
+
+    def run(m, n=300):
+        done = 0
+        while done < n:
+            route = m.road_contact.route_for(float(vin[3]))
+            k, code = steps(n - done, m._st, m._w, m._backup, m._pv, route.rd, route.table.tab, route.arrays(),
+                            m.output_vector, vin)
+            done += k
+            if code == rs.NEED_POINT:
+                route.table.fill(int(m._w[rs.W_POINT]))
+            elif code == rs.NEED_BAND:
+                route.set_band(int(m._w[rs.W_POINT]))
+            elif code != rs.DONE:
+                raise RuntimeError(f"step kernel returned {code}")
+
+    cpu = {}
+
+    def timed(k):
+        c0 = time.thread_time()
+        run(models[k])
+        cpu[k] = time.thread_time() - c0
+
+    timed(0), timed(1)                                    # warm-up: compile
+    ratios, growth = [], []
+    for _ in range(pairs):
+        t0 = time.perf_counter()
+        timed(0), timed(1)
+        t_seq, c_seq = time.perf_counter() - t0, sum(cpu.values())
+        threads = [threading.Thread(target=timed, args=(k,)) for k in range(2)]
+        t0 = time.perf_counter()
+        for th in threads:
+            th.start()
+        for th in threads:
+            th.join()
+        ratios.append(t_seq / (time.perf_counter() - t0))
+        growth.append(sum(cpu.values()) / c_seq)
+    return {"step_kernel_2_threads_ratio_median": statistics.median(ratios),
+            "step_kernel_2_threads_ratio_best": max(ratios),
+            "step_kernel_2_threads_cpu_growth_median": statistics.median(growth),
+            "load_average_1min": os.getloadavg()[0]}
+
+
 def _cleat_case(dt: float):
     return cleat_case(dt)
 
@@ -244,6 +358,8 @@ def main(argv=None) -> int:
     sections = [("contact", lambda: contact_figures(args.repeat)), ("threads", lambda: thread_figures(args.repeat)),
                 ("cleat", lambda: cleat_figures(max(args.repeat // 2, 1), not args.no_fmu)),
                 ("rough", lambda: rough_figures(max(args.repeat // 2, 1), not args.no_fmu)),
+                ("init", lambda: init_thread_figures(args.repeat, not args.no_fmu)),
+                ("step_threads", step_kernel_thread_figures),
                 ("profile", profile_figures), ("first", first_instantiation_figures)]
     for name, fn in sections:
         if name not in only:
