@@ -1,4 +1,4 @@
-"""Newton's method on one contact set, its LU factorisation and the band block cache and its generator."""
+"""Newton's method on one contact set, its LU factorisation and the band block's generator."""
 
 import numpy as np
 from scipy.linalg import lu_factor as scipy_lu_factor
@@ -20,10 +20,7 @@ def test_newton_on_a_set_solves_the_compatibility_conditions(params):
     R_l = params.R + params.h0 - 0.015
     r = solver.solve(R_l)
     band = solver.candidate_nodes(R_l, 0.0)
-    blocks = ComplianceBlocks(solver.compliance)
-    T_bb = blocks.band(band)
-    assert np.array_equal(T_bb, solver.compliance.block(band, band)) and T_bb.flags.f_contiguous
-    assert blocks.band(band) is T_bb                                                    # cached
+    T_bb = solver.compliance.block(band, band)
     a = np.flatnonzero(np.isin(band, r.nodes))
     rows = (3 * a[:, None] + np.arange(3)).reshape(-1)
     T_aa = T_bb[np.ix_(rows, rows)]
@@ -48,7 +45,7 @@ def test_band_generator_holds_every_column_of_the_band_block(params):
     for m in (3, 36, params.n_nodes // 2 + 5):                    # the last band wraps around the ring
         nodes = np.arange(-m, m + 1) % params.n_nodes
         nb = len(nodes)
-        T_bb, G = blocks.band(nodes), blocks.generator(nb)
+        T_bb, G = solver.compliance.block(nodes, nodes), blocks.generator(nb)
         assert G.shape == (3, 3 * (2 * nb - 1)) and G.flags.c_contiguous and blocks.generator(nb) is G
         columns = np.column_stack([_band_column(G, nb, c) for c in range(3 * nb)])
         assert np.array_equal(columns, T_bb)

@@ -60,7 +60,8 @@ from .contact_kernel import (ACTIVE_SET_MAX_ITER, KEY_POS, N_KEY, N_RESULTS, N_S
                              RESULT_DETAIL, RESULT_FX, RESULT_FZ, RESULT_GAP, RESULT_ITERATIONS, RESULT_LENGTH,
                              RESULT_MY, RESULT_NA, RESULT_STATUS, STATE_HAS_KEY, STATE_HAS_WARM, STATE_HAVE_LU,
                              STATE_KEY_N, STATE_KEY_NB, STATE_WARM_NB, STATUS_CLEAR, STATUS_NEWTON_FAILED,
-                             STATUS_NOT_FINITE, STATUS_SETTLED, STATUS_SINGULAR, band_half_width, solve_kernel)
+                             STATUS_NOT_FINITE, STATUS_SETTLED, STATUS_SINGULAR, band_half_width, gather_set_block,
+                             solve_kernel)
 from .contact_newton import ComplianceBlocks, ContactError
 from .flexible_ring import RingCompliance
 from .tread import Tread, TreadGeometry
@@ -235,14 +236,12 @@ class ContactSolver:
         self._key[:] = key
         self._key_d[:len(key_d)] = key_d
         if st[STATE_HAS_KEY]:
-            # T_aa of the factorised set in the order of its unknowns, gathered from the band block as the kernel does
-            m = int(st[STATE_KEY_NB]) // 2
-            T_bb = self._blocks.band(np.arange(-m, m + 1) % self.n_nodes)
-            pos = key[KEY_POS * self._nb_max:KEY_POS * self._nb_max + int(st[STATE_KEY_N])]
-            rows = (3 * pos[:, None] + np.arange(3)).reshape(-1)
-            taa = T_bb[np.ix_(rows, rows)].ravel(order="F")
-            self._ensure_lu_capacity(len(taa))
-            self._lu_taa[:len(taa)] = taa
+            # T_aa of the factorised set in the order of its unknowns, gathered by the kernel's own gather
+            nb, nk = int(st[STATE_KEY_NB]), int(st[STATE_KEY_N])
+            pos = self._key[KEY_POS * self._nb_max:KEY_POS * self._nb_max + nk]
+            self._ensure_lu_capacity(9 * nk * nk)
+            gather_set_block(pos, nk, self.band_of(nb // 2).T_gen, nb, self._lu_taa,
+                             np.empty(3 * nk, dtype=np.int64))
         self._lu_m[:len(lu_m)] = lu_m
         self._lu_piv[:len(piv)] = piv
 

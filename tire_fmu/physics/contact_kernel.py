@@ -344,9 +344,9 @@ def _band_column(T_gen, nb, c):
 
 
 @kernel
-def _gather(order, na, T_gen, nb, lu_taa, rows):
+def gather_set_block(order, na, T_gen, nb, lu_taa, rows):
     """The unknown rows rows[:3 na] in T_bb of the nodes at band positions order[:na], and their block of T_bb
-    gathered into lu_taa (column-major)."""
+    gathered into lu_taa (column-major).  Also :meth:`~.contact.ContactSolver.set_warm_state`'s gather."""
     for i in range(na):
         for c in range(3):
             rows[3 * i + c] = 3 * order[i] + c
@@ -409,7 +409,7 @@ def _solve_set(consts, active, a, gap, st, key, key_d, T_gen, cp_b, sp_b, x_B, z
     nbm = len(key) // N_KEY
     mode, na, n_pre = _system(active, a, gap, st, key, lu_piv, order, mark)
     if mode != SYSTEM_SAME:
-        _gather(order, na, T_gen, nb, lu_taa, rows)
+        gather_set_block(order, na, T_gen, nb, lu_taa, rows)
     ca, sa, xa, za, ha, ya = _set_nodes(order, na, cp_b, sp_b, x_B, z_B, h_t, y_band)
     if mode == SYSTEM_BORDER:
         _border(consts, n_pre, na, ca, sa, xa, za, ha, ya, st, key_d, lu_taa, lu_m, lu_piv)

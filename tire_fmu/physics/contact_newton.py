@@ -63,11 +63,11 @@ class ContactError(RuntimeError):
 
 
 class ComplianceBlocks:
-    """Compliance block of the contact band, cached per band size.
+    """Compliance of the contact band as the compiled solve reads it, cached per band size.
 
-    The band is always centred on node 0, so its block depends on its size only.  The blocks of a contact set
-    are gathered by the compiled solve (:func:`tire_fmu.physics.contact_kernel.solve_kernel`) from the block's
-    generator (:meth:`generator`).
+    The band is always centred on node 0, so its block T_bb (``RingCompliance.block(band, band)``) depends on its
+    size only.  The blocks of a contact set are gathered by the compiled solve
+    (:func:`tire_fmu.physics.contact_kernel.solve_kernel`) from the block's generator (:meth:`generator`).
 
     Args:
         compliance: the ring's block-circulant compliance.
@@ -75,16 +75,7 @@ class ComplianceBlocks:
 
     def __init__(self, compliance: RingCompliance):
         self.compliance = compliance
-        self._band: dict[int, np.ndarray] = {}
         self._generator: dict[int, np.ndarray] = {}
-
-    def band(self, band: np.ndarray) -> np.ndarray:
-        """T_bb: compliance of the band nodes among themselves, shape (3 nb, 3 nb), column-major (Fortran)."""
-        T_bb = self._band.get(len(band))
-        if T_bb is None:
-            T_bb = np.asfortranarray(self.compliance.block(band, band))
-            self._band[len(band)] = T_bb
-        return T_bb
 
     def generator(self, nb: int) -> np.ndarray:
         """The block-Toeplitz generator of T_bb of the band of nb = 2m + 1 nodes centred on node 0, what the
