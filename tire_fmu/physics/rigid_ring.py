@@ -299,8 +299,7 @@ class RigidRing:
             return p.k_bz * dz + p.c_bz * w * dx - cc.Fz + p.m_b * g
         if guess is not None:
             lo, hi = max(guess - STATIC_GUESS_BRACKET, dz_min), guess + STATIC_GUESS_BRACKET
-            r_lo = resid(lo)
-            if r_lo < 0 < resid(hi):
+            if resid(lo) < 0 < resid(hi):
                 return brentq(resid, lo, hi, xtol=1e-13, rtol=1e-15, maxiter=200)
         # resid is increasing in dz: bracket between a belt 10 mm below the rim centre (or at the
         # penetration limit) and the sidewall deflection that carries the largest possible contact force

@@ -88,9 +88,7 @@ class PythonRunner(Runner):
             t = self.time
             if names:
                 set_many(names, data[:, k].tolist())
-            status = do_step(t, dt)
-            if status > WARNING:
-                raise RunError("fmi2DoStep", status, t, self.messages)
+            self._check("fmi2DoStep", do_step(t, dt), t)
             self.time = t + dt
             if outs:
                 result[:, k] = values_of(outs)
