@@ -11,16 +11,22 @@ import os
 import subprocess
 import sys
 
+import pytest
+
 PROBE = """
-import json, tire_fmu
+{first}import json, tire_fmu
 import scipy.linalg  # as the model does later (brentq, solves): scipy's OpenBLAS is loaded after tire_fmu
 from threadpoolctl import threadpool_info
 print(json.dumps([(i["filepath"], i["num_threads"]) for i in threadpool_info() if i["user_api"] == "blas"]))
 """
 
 
-def test_import_pins_every_blas_library_to_one_thread():
+# tire_fmu first: it pins through the environment before any OpenBLAS loads (no numpy import of its own);
+# numpy first: its OpenBLAS has read the environment already, so tire_fmu limits the loaded libraries
+@pytest.mark.parametrize("first", ["", "import numpy\n"], ids=["tire_fmu_first", "numpy_first"])
+def test_import_pins_every_blas_library_to_one_thread(first):
     env = {k: v for k, v in os.environ.items() if k not in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS")}
-    out = subprocess.run([sys.executable, "-c", PROBE], env=env, capture_output=True, text=True, check=True)
+    out = subprocess.run([sys.executable, "-c", PROBE.format(first=first)], env=env, capture_output=True, text=True,
+                         check=True)
     libs = json.loads(out.stdout.strip().splitlines()[-1])
     assert len(libs) >= 1 and all(n == 1 for _, n in libs), libs

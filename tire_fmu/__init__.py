@@ -20,16 +20,25 @@ __version__ = "0.1.0"
 # made a 60x60 solve 100x slower (3 ms instead of 30 us).  Pin BLAS to one thread for the process unless
 # the user asked otherwise; parallel work in this project uses processes.
 import os as _os
+import sys as _sys
 
 if "OPENBLAS_NUM_THREADS" not in _os.environ and "OMP_NUM_THREADS" not in _os.environ:
-    try:
-        # load both BLAS libraries first so that threadpoolctl finds them: numpy's and scipy's own OpenBLAS
-        # (scipy.linalg, loaded later, kept 2 threads, and its multi-threaded rounding made a result depend on
-        # which process ran it: FMU and Python backends differed by 3e-15 at the static deflection)
-        import numpy as _np  # noqa: F401
-        import scipy.linalg as _scipy_linalg  # noqa: F401
-        from threadpoolctl import threadpool_limits as _limits
+    if "numpy" not in _sys.modules:
+        # No BLAS library is loaded yet: OpenBLAS reads its thread count from the environment when it loads, so
+        # numpy's and scipy's own OpenBLAS (loaded later, whenever the model first needs them) both start with
+        # one thread.  Importing numpy and scipy.linalg here instead cost ~0.3 s on every import of the package,
+        # the CLI's --version and --help included (issue 21).  Worker processes inherit the setting, as they
+        # would pin themselves on importing tire_fmu anyway.
+        _os.environ["OPENBLAS_NUM_THREADS"] = "1"
+    else:
+        try:
+            # numpy is loaded already (its OpenBLAS has read the environment): limit the loaded libraries now.
+            # Load scipy's own OpenBLAS first so that threadpoolctl finds it too (scipy.linalg, loaded later, kept
+            # 2 threads, and its multi-threaded rounding made a result depend on which process ran it: FMU and
+            # Python backends differed by 3e-15 at the static deflection)
+            import scipy.linalg as _scipy_linalg  # noqa: F401
+            from threadpoolctl import threadpool_limits as _limits
 
-        _BLAS_LIMIT = _limits(1, user_api="blas")
-    except Exception:  # pragma: no cover - threadpoolctl missing or no BLAS found
-        pass
+            _BLAS_LIMIT = _limits(1, user_api="blas")
+        except Exception:  # pragma: no cover - threadpoolctl missing or no BLAS found
+            pass

@@ -6,11 +6,10 @@ import json
 import sys
 from pathlib import Path
 
-from ..scenarios.output import jsonable
-from ..simulation.executor import SweepError
-from ..studies.lsu_uq import SWEEP_METHODS
-
-METHOD_CHOICES = SWEEP_METHODS
+#: The design methods of ``--method``: :data:`tire_fmu.studies.lsu_uq.SWEEP_METHODS` written out, because that
+#: registry imports the UQ code (scipy.stats, ~0.5 s) and building the parser must stay cheap (``tire-fmu
+#: --help`` in well under 0.5 s); tests/cli/test_cli.py checks that the two stay equal.
+METHOD_CHOICES = ("pcm-indep", "tensor", "lhs", "random", "mcs")
 STUDY_CHOICES = ("table7.3", "individual", "levels", "all")
 
 
@@ -48,6 +47,9 @@ def add_subcommands(subparsers) -> None:
 
 def cmd_sweep(args) -> int:
     """``tire-fmu sweep``: run one sweep (or a study) and print its summary; returns the exit code."""
+    # the sweep and UQ code (numpy, scipy.stats, the model) only when a sweep runs, not when the parser is built
+    from ..scenarios.output import jsonable
+    from ..simulation.executor import SweepError
     from ..studies import load_scenario, lsu_uq
     from .run import print_written
 
