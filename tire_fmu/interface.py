@@ -21,7 +21,7 @@ import math
 from dataclasses import dataclass
 from typing import Any, Mapping, Protocol
 
-from .parameters import PARAMETER_SPECS, TireParameters
+from .parameters import BUILTIN_SETS, DEFAULT_SET, PARAMETER_SPECS, TireParameters
 
 #: Valid communication step sizes [s].
 MIN_STEP = 1e-6
@@ -137,8 +137,9 @@ CONTACT_MODES = ("flexible", "single_point")
 
 #: Configuration: everything that is not a tire parameter (fixed parameters of the FMU).
 CONFIG: dict[str, Variable] = {v.name: v for v in (
-    Variable("parameter_set", "String", "parameter", None, "thesis_205_55R16_identified", None, None,
-             "Built-in parameter set name (thesis_205_55R16_identified, thesis_205_55R16_ga) or a path to a "
+    # the built-in names come from the registry, so a new set appears in the modelDescription without an edit here
+    Variable("parameter_set", "String", "parameter", None, DEFAULT_SET, None, None,
+             f"Built-in parameter set name ({', '.join(BUILTIN_SETS)}) or a path to a "
              "parameter-set TOML file; physical parameters set by the master override its values (in the FMU only when "
              "set to a value other than their start value, so writing every start value keeps the chosen set)"),
     Variable("road_profile", "String", "parameter", None, "", None, None,

@@ -73,6 +73,16 @@ def test_model_description_content(tire_fmu_path):
     assert all(u.get("dependencies") == "" for u in root.findall("ModelStructure/Outputs/Unknown"))
 
 
+def test_model_description_lists_every_built_in_parameter_set(tire_fmu_path):
+    """The description of ``parameter_set`` names the registry's built-in sets, all of them (issue 21)."""
+    from tire_fmu.parameters import BUILTIN_SETS
+
+    root = etree.fromstring(read_model_description_bytes(tire_fmu_path))
+    (var,) = [v for v in root.findall("ModelVariables/ScalarVariable") if v.get("name") == "parameter_set"]
+    listed = var.get("description").split("(", 1)[1].split(")", 1)[0]
+    assert [name.strip() for name in listed.split(",")] == list(BUILTIN_SETS)
+
+
 def test_archive_layout(tire_fmu_path):
     with zipfile.ZipFile(tire_fmu_path) as zf:
         names = zf.namelist()
