@@ -24,6 +24,11 @@ def test_quarter_car_cleat_scenario(tmp_path, tire_fmu_path, quarter_car_fmu_pat
     assert (tmp_path / "qc.csv").is_file() and (tmp_path / "qc.png").stat().st_size > 10_000
     header = (tmp_path / "qc.csv").read_text().splitlines()[0]
     assert "body_acc [m/s2]" in header and "Fz [N]" in header
+    # one real-time factor (issue 21): the stepping loop's wall time over the simulated time; instantiation and
+    # initialisation beside it, disjoint parts of the call that wall_s times
+    assert 0.0 < summary["stepping_s"] < summary["wall_s"]
+    assert summary["instantiate_s"] + summary["initialise_s"] + summary["stepping_s"] < summary["wall_s"]
+    assert summary["real_time_factor"] == summary["stepping_s"] / summary["duration_s"]
 
 
 @pytest.mark.parametrize("coupling", ["jacobi", "gauss_seidel"])

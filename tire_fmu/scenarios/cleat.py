@@ -4,7 +4,19 @@ target static load; the drum (2 m diameter) turns at the test speed and a rectan
 
 Summary: static/max/min vertical force, max/min longitudinal force, the largest spectral peak of Fz in
 40-150 Hz and of Fx in 10-60 Hz after the cleat (Hann window, zero-padded FFT of the signal minus its
-mean, from the cleat's arrival on), simulated time, wall time and real-time factor.
+mean, from the cleat's arrival on), and the run's wall times [s] (:mod:`tire_fmu.simulation.runner`, "Timing"):
+
+- ``instantiate_s``: getting the model instance (FMU: the build-cache check, extraction and ``fmi2Instantiate``
+  with the bootstrap's imports, and a build if the sources changed; about 0 when this process already holds the
+  shared instance, e.g. a second scenario in one process);
+- ``initialise_s``: everything between the instance and the first step: the axle-height search for the load
+  (static equilibria in initialisation mode) and the run's reset and initialisation (the static equilibrium at
+  that height);
+- ``stepping_s``: the stepping loop (inputs set, ``fmi2DoStep``, outputs read, per step);
+- ``real_time_factor`` = ``stepping_s`` / ``simulated_s``, the definition ``tire-fmu bench`` uses for its cleat
+  figure (which is the same code path, :func:`simulate_cleat`, repeated in one process: see
+  :func:`tire_fmu.studies.bench.cleat_fmu_figures`);
+- ``wall_s`` (added by :func:`tire_fmu.scenarios.run_scenario`): the whole scenario, files included.
 """
 
 from __future__ import annotations
@@ -92,19 +104,30 @@ def scenario_settings(spec: dict) -> tuple[dict, dict]:
 
 
 def simulate_cleat(spec: dict, backend: str = "fmu", progress: bool = True, settings_override=None) -> dict:
-    """Run a cleat scenario and return the traces and the axle height used."""
+    """Run a cleat scenario and return the traces, the axle height used and the wall times.
+
+    Returns:
+        ``traces`` (the runner's :meth:`~tire_fmu.simulation.runner.Runner.simulate` result), ``axle_z`` [m],
+        ``run`` and ``settings`` (:func:`scenario_settings`), and ``timing``: ``instantiate_s``,
+        ``initialise_s``, ``stepping_s``, ``simulated_s`` [s] and ``real_time_factor`` [-] as the module
+        docstring defines them.
+    """
     settings, run = scenario_settings(spec)
     if settings_override:
         settings.update(settings_override)
+    t0 = time.perf_counter()
     runner = make_runner(backend)
+    t1 = time.perf_counter()
     z_a = runner.axle_height_for_load(settings, run["load"], run["speed"])
+    search_s = time.perf_counter() - t1
     n = int(round(run["duration"] / run["dt"]))
     inputs = {"road_height": 0.0, "axle_x": 0.0, "axle_z": np.full(n, z_a), "speed": run["speed"],
               "drive_torque": 0.0}
-    t0 = time.perf_counter()
     res = runner.simulate(settings, inputs, run["dt"], progress=spec.get("name", "cleat") if progress else None)
-    wall = time.perf_counter() - t0
-    return {"traces": res, "axle_z": z_a, "run": run, "settings": settings, "wall_s": wall}
+    rt = runner.last_timing
+    timing = {"instantiate_s": t1 - t0, "initialise_s": search_s + rt.initialise_s, "stepping_s": rt.stepping_s,
+              "simulated_s": rt.simulated_s, "real_time_factor": rt.real_time_factor}
+    return {"traces": res, "axle_z": z_a, "run": run, "settings": settings, "timing": timing}
 
 
 def run(spec: dict, out_dir: Path, name: str, backend: str = "fmu") -> dict:
@@ -145,9 +168,7 @@ def run(spec: dict, out_dir: Path, name: str, backend: str = "fmu") -> dict:
         "Fx_min_N": float(Fx.min()),
         "Fz_peak_freq_Hz": peak_frequency(fz_f, fz_a, *FZ_BAND),
         "Fx_peak_freq_Hz": peak_frequency(fx_f, fx_a, *FX_BAND),
-        "simulated_s": float(t[-1]),
-        "wall_s": sim["wall_s"],
-        "real_time_factor": sim["wall_s"] / float(t[-1]),
+        **sim["timing"],
     }
     csv_path, png_path = out_dir / f"{name}.csv", out_dir / f"{name}.png"
     with csv_path.open("w", newline="") as fh:
@@ -171,8 +192,10 @@ def summary_lines(s: dict) -> list[str]:
             ("Fx max / min", [s["Fx_max_N"], s["Fx_min_N"]], "N"),
             (f"Fz peak frequency ({FZ_BAND[0]:g}-{FZ_BAND[1]:g} Hz)", s["Fz_peak_freq_Hz"], "Hz"),
             (f"Fx peak frequency ({FX_BAND[0]:g}-{FX_BAND[1]:g} Hz)", s["Fx_peak_freq_Hz"], "Hz"),
-            ("simulated / wall time", [s["simulated_s"], s["wall_s"]], "s"),
-            ("real-time factor (wall / simulated)", s["real_time_factor"], "-")]
+            ("simulated time", s["simulated_s"], "s"),
+            ("wall time: instantiate / initialise / steps", [s["instantiate_s"], s["initialise_s"], s["stepping_s"]],
+             "s"),
+            ("real-time factor (steps' wall time / simulated)", s["real_time_factor"], "-")]
     return [head] + table_lines(("quantity", "value", "unit"), [(a, fmt(b), c) for a, b, c in rows])
 
 

@@ -193,8 +193,11 @@ def run_quarter_car(spec: dict, out_dir, name, backend: str = "fmu") -> dict:
         backend: "fmu" (default) or "python".
 
     Returns:
-        JSON-serialisable summary: settings, static load check, peaks, decay check, wall time and real-time
-        factor (whole run incl. loading and the static search; and of the stepping loop alone), ``files``.
+        JSON-serialisable summary: settings, static load check, peaks, decay check, ``files``, and the wall
+        times [s] (the definitions of :mod:`tire_fmu.simulation.runner`, "Timing"): ``instantiate_s`` (both
+        components), ``initialise_s`` (the axle-height search on the tire's initial unknowns and both
+        initialisations), ``stepping_s`` (the co-simulation's stepping loop: both components' steps and the
+        exchange), ``real_time_factor`` = ``stepping_s`` / ``duration_s`` and ``wall_s`` (this whole call).
     """
     settings = scenario_settings(spec)
     out = Path(out_dir)
@@ -211,8 +214,9 @@ def run_quarter_car(spec: dict, out_dir, name, backend: str = "fmu") -> dict:
         "duration_s": settings["duration"], "speed_kmh": settings["speed_kmh"],
         "vehicle": veh, "tire": settings["tire"], "cleat_position_m": round_sig(settings["cleat_position"]),
         **summary,
-        "wall_s": wall, "real_time_factor": wall / settings["duration"],
-        "stepping_real_time_factor": float(rec["stepping_wall_s"]) / settings["duration"],
+        "wall_s": wall, "instantiate_s": float(rec["instantiate_s"]), "initialise_s": float(rec["initialise_s"]),
+        "stepping_s": float(rec["stepping_wall_s"]),
+        "real_time_factor": float(rec["stepping_wall_s"]) / settings["duration"],
     }
     _write_csv(csv_path, rec)
     _plot(png_path, rec, summary,
@@ -237,7 +241,8 @@ def summary_lines(s: dict) -> list[str]:
             ("Fz deviation peak / in the last window", fmt([s["Fz_dev_peak_N"], s["Fz_dev_tail_peak_N"]]), "N",
              "ok" if s["decay_ok"] else "FAILED"),
             ("Fz max / min", fmt([s["Fz_max_N"], s["Fz_min_N"]]), "N", ""),
-            ("real-time factor (whole run / stepping)", fmt([s["real_time_factor"], s["stepping_real_time_factor"]]),
-             "-", "")]
+            ("wall time: instantiate / initialise / steps", fmt([s["instantiate_s"], s["initialise_s"],
+                                                                 s["stepping_s"]]), "s", ""),
+            ("real-time factor (steps' wall time / simulated)", fmt(s["real_time_factor"]), "-", "")]
     verdict = "all checks passed" if s["checks_passed"] else "CHECKS FAILED"
     return [head] + table_lines(("quantity", "value", "unit", "check"), rows) + [f"  {verdict}"]

@@ -134,17 +134,22 @@ def cosimulate(tire_parameters: Mapping, vehicle: Mapping, speed: float, duratio
 
     Returns:
         ``time`` (n + 1,) [s] and every signal of TIRE_SIGNALS / QC_SIGNALS (n + 1,), sample 0 after
-        initialisation, plus scalars ``axle_z0`` [m], ``static_load`` [N] and ``stepping_wall_s`` [s] (wall
-        time of the stepping loop alone) as 0-d arrays.
+        initialisation, plus scalars ``axle_z0`` [m], ``static_load`` [N] and the wall times [s]
+        ``instantiate_s`` (both components), ``initialise_s`` (the axle-height search and both
+        initialisations) and ``stepping_wall_s`` (the stepping loop: both components' steps and the exchange
+        between them) as 0-d arrays.
     """
     if coupling not in COUPLINGS:
         raise ValueError(f"coupling = {coupling!r} must be one of {COUPLINGS}")
     veh = {**DEFAULT_VEHICLE, **{k: float(v) for k, v in vehicle.items()}}
     load = (veh["m_s"] + veh["m_u"]) * veh["g"]
     n = int(round(duration / dt))
+    t_inst = time.perf_counter()
     tire, qc = _components(backend, tire_fmu, qc_fmu)
+    t_init = time.perf_counter()
     try:
         z0, first = _initialise(tire, qc, tire_parameters, veh, load, speed)
+        initialise_s = time.perf_counter() - t_init
         rec = {k: np.empty(n + 1) for k in TIRE_SIGNALS + QC_SIGNALS}
         for k in rec:
             rec[k][0] = first[k]
@@ -158,4 +163,6 @@ def cosimulate(tire_parameters: Mapping, vehicle: Mapping, speed: float, duratio
     rec["axle_z0"] = np.array(z0)
     rec["static_load"] = np.array(load)
     rec["stepping_wall_s"] = np.array(stepping_wall)
+    rec["instantiate_s"] = np.array(t_init - t_inst)
+    rec["initialise_s"] = np.array(initialise_s)
     return rec

@@ -3,8 +3,8 @@
 :class:`FmuRunner` loads one FMI 2.0 co-simulation FMU (the TireRing tire, or any other, e.g. the QuarterCar
 demo) through fmpy, captures its log messages and offers the calls of :class:`tire_fmu.simulation.runner.Runner`
 plus the FMU-state calls.  The build cache and this process's reused runners are in
-:mod:`tire_fmu.simulation.fmu_cache`.  For parallel work use processes (:mod:`tire_fmu.simulation.executor`),
-not threads: the FMU's Python slave runs under the GIL of the host.
+:mod:`tire_fmu.simulation.fmu_cache`.  Instances in several threads run in parallel: the FMU's compiled
+kernels release the GIL (the Python around them holds it); :mod:`tire_fmu.simulation.executor` runs processes.
 """
 
 from __future__ import annotations
@@ -12,6 +12,7 @@ from __future__ import annotations
 from ctypes import byref
 import shutil
 import tempfile
+import time as _time
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Callable, Mapping, Sequence
@@ -52,6 +53,7 @@ class FmuRunner(Runner):
         from fmpy.fmi2 import (FMU2Slave, calloc, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
                                fmi2CallbackFunctions, fmi2CallbackLoggerTYPE, free)
 
+        t_instantiate = _time.perf_counter()
         self.path = Path(fmu_path).resolve()
         self.md = read_model_description(str(self.path))
         self._unzip_dir = extract(str(self.path), unzipdir=tempfile.mkdtemp(prefix="tire_fmu_run_"))
@@ -91,6 +93,8 @@ class FmuRunner(Runner):
         self.state = "instantiated"  # instantiated | initialization | stepping | terminated
         self.fatal = False  # an FMI call returned fmi2Fatal: the instance cannot be used any more
         self._closed = False
+        # reading the description, extraction, loading the binary and fmi2Instantiate (the bootstrap's imports)
+        self.instantiate_s = _time.perf_counter() - t_instantiate
 
     def input_names(self) -> list[str]:
         return [v.name for v in self.variables.values() if v.causality == "input"]

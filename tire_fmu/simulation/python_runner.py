@@ -7,6 +7,7 @@ the semantics of the calls.
 
 from __future__ import annotations
 
+import time as _time
 from typing import Any, Mapping, Sequence
 
 import numpy as np
@@ -35,10 +36,12 @@ class PythonRunner(Runner):
     def __init__(self, model: str = DEFAULT_MODEL, echo: bool = False, instance_factory=None):
         self.messages: list[tuple[int, str, str]] = []
         self.echo = echo
+        t_instantiate = _time.perf_counter()
         if instance_factory is None:
             self.instance = TireInstance(model, log=self._log)
         else:
             self.instance = instance_factory(self._log)
+        self.instantiate_s = _time.perf_counter() - t_instantiate
         self.label = model if instance_factory is None else type(self.instance).__name__
         self.time: float | None = None
         self.state = "instantiated"

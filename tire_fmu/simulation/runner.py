@@ -19,10 +19,20 @@ communication step ``dt`` [s]:
 Inputs not given keep their start values.  Parameters are a flat mapping of interface names: ``parameter_set``,
 the configuration of :data:`tire_fmu.interface.CONFIG` and any tire parameter of
 :data:`tire_fmu.parameters.PARAMETER_SPECS` (which then overrides the set's value).
+
+Timing, the one definition of the project's real-time factor (scenario JSON, ``tire-fmu bench``, README):
+every runner records the wall time of its instantiation (``instantiate_s``), and :meth:`Runner.run` records a
+:class:`RunTiming` in ``last_timing``: the initialisation of step 1 (reset, parameters, first inputs and leaving
+initialisation mode, i.e. the static equilibrium) and the stepping loop of step 2 (per step: set the inputs,
+``fmi2DoStep`` or the instance's ``do_step``, read the outputs).  The **real-time factor** is the stepping loop's
+wall time over the simulated time ``n dt``; instantiation and initialisation are reported beside it in seconds,
+never folded into it.
 """
 
 from __future__ import annotations
 
+import time as _time
+from dataclasses import dataclass
 from typing import Any, Mapping, Sequence
 
 import numpy as np
@@ -50,6 +60,34 @@ class RunError(RuntimeError):
         last = messages[-1][2] if messages else "(no log message)"
         where = f" at t = {time!r} s" if time is not None else ""
         super().__init__(f"{function}{where} returned fmi2{STATUS_NAMES.get(status, status)}: {last}")
+
+
+@dataclass(frozen=True)
+class RunTiming:
+    """Wall times of one :meth:`Runner.run` (``time.perf_counter``).
+
+    Attributes:
+        initialise_s: reset (if used), parameters, first inputs and leaving initialisation mode -- the static
+            equilibrium included [s].
+        stepping_s: the stepping loop: per step the inputs set, the step taken and the outputs read [s].
+        n_steps: communication steps taken.
+        dt: communication step [s].
+    """
+
+    initialise_s: float
+    stepping_s: float
+    n_steps: int
+    dt: float
+
+    @property
+    def simulated_s(self) -> float:
+        """Simulated time n_steps dt [s]."""
+        return self.n_steps * self.dt
+
+    @property
+    def real_time_factor(self) -> float:
+        """Stepping wall time over simulated time [-] (< 1: faster than real time; nan for an empty run)."""
+        return self.stepping_s / self.simulated_s if self.n_steps else float("nan")
 
 
 def free_radius(parameters: Mapping[str, Any]) -> float:
@@ -83,6 +121,10 @@ class Runner:
     name = "runner"
     state = "instantiated"
     messages: list
+    #: wall time of this runner's instantiation [s] (set by the subclass's constructor)
+    instantiate_s: float = 0.0
+    #: timing of the last :meth:`run` (None before the first)
+    last_timing: RunTiming | None = None
 
     def input_names(self) -> list[str]:  # pragma: no cover - implemented by the runners
         raise NotImplementedError
@@ -109,7 +151,8 @@ class Runner:
     def run(self, inputs: Mapping[str, np.ndarray], dt: float, parameters: Mapping[str, Any] | None,
             outputs: Sequence[str] = OUTPUT_NAMES, start_time: float = 0.0,
             include_initial: bool = False, progress: str | None = None) -> dict[str, np.ndarray]:
-        """Run a whole simulation (module docstring) and return the output signals.
+        """Run a whole simulation (module docstring) and return the output signals; its wall times are in
+        :attr:`last_timing` afterwards (:class:`RunTiming`).
 
         Args:
             inputs: input name -> samples, each shape (n_steps,), SI units (e.g. ``axle_z`` [m]); sample k is
@@ -133,8 +176,10 @@ class Runner:
             if name not in known:
                 raise ValueError(f"{name!r} is not an input of the model; inputs: {list(known)}")
         n = data.shape[1]
+        t_init = _time.perf_counter()
         self.initialise(parameters, {nm: float(data[i, 0]) for i, nm in enumerate(names)} if n else None,
                         start_time=start_time)
+        initialise_s = _time.perf_counter() - t_init
         initial = self.get(list(outputs)) if include_initial else {}
         bar = None
         if progress:
@@ -142,7 +187,9 @@ class Runner:
 
             bar = tqdm(total=n, desc=progress, unit="step", leave=False, mininterval=0.5)
         try:
+            t_steps = _time.perf_counter()
             result = self._step_loop(names, data, dt, list(outputs), start_time, bar)
+            self.last_timing = RunTiming(initialise_s, _time.perf_counter() - t_steps, n, dt)
         finally:
             if bar is not None:
                 bar.close()
