@@ -20,8 +20,10 @@ from pathlib import Path
 
 PACKAGE = Path(__file__).resolve().parents[1] / "tire_fmu"
 
-#: Layer of each top-level part; a module may import its own layer and lower ones only.
-LAYERS = {"__init__": 0, "interface": 0, "parameters": 0, "uq": 0, "physics": 1, "ring3d": 1, "models": 2,
+#: Layer of each top-level part; a module may import its own layer and lower ones only.  The package's
+#: ``__init__`` is at the models' layer: its public ``axle_height_for_load`` runs the model instance (imported
+#: inside the function, so ``import tire_fmu`` loads no numerical code); no module below it imports it.
+LAYERS = {"__init__": 2, "interface": 0, "parameters": 0, "uq": 0, "physics": 1, "ring3d": 1, "models": 2,
           "simulation": 3, "scenarios": 4, "studies": 5, "cli": 6}
 EMBEDDED = {"__init__", "interface", "parameters", "physics", "models"}
 
