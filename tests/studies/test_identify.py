@@ -14,6 +14,7 @@ Tolerances and where they come from:
 """
 
 import json
+import re
 import subprocess
 import sys
 
@@ -111,6 +112,95 @@ def test_synthetic_noise_is_seeded_and_one_percent():
     assert np.std(a - clean) == pytest.approx(sa, rel=0.15)                   # 256 samples: +-9 % at 2 sigma
 
 
+def test_log_covariance_resolves_weak_directions():
+    # J = U diag(s) V^T with s down to 1e-9 of the largest (the 14-parameter LSU recovery has 2e-9): the
+    # covariance must be the exact sigma^2 V diag(1/s^2) V^T.  Through the normal matrix J^T J the weakest
+    # directions were lost to rounding and floored, and every parameter's 1-sigma came out as the 1e6 cap.
+    from tire_fmu.studies.identify.fisher import log_covariance
+
+    rng = np.random.default_rng(1)
+    m, n, sigma = 60, 6, 0.1
+    U, _ = np.linalg.qr(rng.normal(size=(m, n)))
+    V, _ = np.linalg.qr(rng.normal(size=(n, n)))
+    s = np.logspace(0, -9, n)
+    J = (U * s) @ V.T
+    exact = sigma ** 2 * (V / s ** 2) @ V.T
+    for weights in (None, np.ones(m)):              # efficient weights and the unweighted (sandwich) estimator
+        se = np.sqrt(np.diag(log_covariance(J, sigma, weights)))
+        np.testing.assert_allclose(se, np.sqrt(np.diag(exact)), rtol=1e-6)
+    # heteroscedastic noise, unweighted estimator: the sandwich (J^T J)^-1 J^T diag(s2) J (J^T J)^-1
+    J2, noise = rng.normal(size=(m, n)), rng.uniform(0.5, 2.0, m)
+    A_inv = np.linalg.inv(J2.T @ J2)
+    np.testing.assert_allclose(log_covariance(J2, noise, np.ones(m)), A_inv @ J2.T @ ((noise ** 2)[:, None] * J2)
+                               @ A_inv, rtol=1e-9, atol=1e-15)
+    # fewer residuals than parameters: the rest of the space is undetermined (the 1e6 cap of the reports)
+    assert np.all(np.sqrt(np.diag(log_covariance(rng.normal(size=(3, 5)), 1.0))) > 1e4)
+
+
+# ---- CLI text of a recovery -----------------------------------------------------------------------------------
+def _row(name, unit, se, identifiable, recovered=False):
+    return {"name": name, "unit": unit, "start": 1.0e5, "truth": 2.0e5, "fitted": 2.1e5, "error_relative": 0.05,
+            "se_relative": se, "se_conditional": 0.01, "identifiable": identifiable, "recovered": recovered}
+
+
+def _recovery_report(problem):
+    if problem == "cleat":
+        ch = {"start_vs_clean": 64.95, "recovered_vs_clean": 0.28, "recovered_vs_measured": 3.46, "noise_sigma": 3.54}
+        rms, noise = {"Fz": ch, "Fx": dict(ch, start_vs_clean=46.8)}, {"fraction": 0.01, "sigma_Fz_N": 3.54}
+    else:
+        rms = {"start_vs_clean": 0.227, "recovered_vs_clean": 0.022, "recovered_vs_measured": 0.131,
+               "noise_sigma": 0.134}
+        noise = {"fraction": 0.01, "sigma_N": 0.134}
+    dirs = [{"identifiable": True, "se_relative": 0.0014, "error": 0.0015, "error_in_se": 1.1,
+             "loadings": {"k_u": 0.97, "k_v": 0.22}},
+            {"identifiable": False, "se_relative": 7.0, "error": 0.4, "error_in_se": 0.06, "loadings": {"c_v": 1.0}}]
+    return {"description": f"{problem} recovery: test", "noise": noise, "rms_N": rms, "recovered_within_noise": True,
+            "parameters": [_row("k_u", "N/m2", 9.96, False), _row("k_bz", "N/m", 0.05, True, True)],
+            "fisher_directions": dirs, "wall_s": 1.0}
+
+
+@pytest.mark.parametrize("problem", ["uniformity", "cleat"])
+def test_recovery_prints_tables_with_units_and_consistent_verdicts(problem):
+    from tire_fmu.studies.identify import IdentificationResult
+
+    result = IdentificationResult(problem, None, _recovery_report(problem))
+    lines = format_result(result, {k: f"out.{k}" for k in ("toml", "json", "csv")})
+    text = "\n".join(lines)
+    assert "{" not in text and "'" not in text                      # no dict or repr printed
+    channels = ["Fz [N]", "Fx [N]"] if problem == "cleat" else ["Fz [N]"]
+    head = next(i for i, x in enumerate(lines) if x.lstrip().startswith("trace RMS difference"))
+    assert lines[head].split()[3:] == " ".join(channels).split()
+    # each table: header, a rule of dashes, rows; every cell stays within its column of the rule, and the numbers
+    # are right-aligned to its end
+    numeric_columns = {"trace RMS difference ": slice(1, None), "param ": slice(2, 8), "1-sigma [%] ": slice(0, 3)}
+    for title, numeric in numeric_columns.items():
+        i = next(k for k, x in enumerate(lines) if x.lstrip().startswith(title))
+        rule, rows = lines[i + 1], []
+        for x in lines[i + 2:]:
+            if not x.strip() or x.lstrip().startswith("("):
+                break
+            rows.append(x)
+        assert rule.strip() and set(rule.strip()) <= {"-", " "} and rows
+        columns = [(m.start(), m.end()) for m in re.finditer("-+", rule)]
+        for x in rows:
+            for a, b in columns[:-1]:
+                assert x[a - 1] == " " and x[b] == " ", (x, a, b)
+        for a, b in columns[numeric]:
+            assert all(x[b - 1] != " " for x in rows), (title, a, b)
+    params = next(i for i, x in enumerate(lines) if x.lstrip().startswith("param "))
+    assert lines[params].split() == ["param", "unit", "start", "truth", "fitted", "error", "[%]", "1-sigma", "[%]",
+                                     "alone", "[%]", "status"]
+    k_u, k_bz = lines[params + 2].split(), lines[params + 3].split()
+    assert k_u[:2] == ["k_u", "N/m2"] and k_u[-3:] == ["1", "not", "identifiable"] and ">1000" not in k_u
+    assert k_u[6] == "996" and k_bz[6] == "5" and k_bz[-1] == "recovered"
+    # the verdicts say what each one is about, and agree with the rows and the combinations
+    assert "  trace recovered within the noise (RMS recovered vs clean below the noise sigma" in text
+    assert ("parameters identifiable alone (Fisher 1-sigma < 10 %): 1 of 2; recovered (identifiable and within "
+            "3 sigma + 1 % of the truth): 1 of 2; the trace determines 1 combination of them (below)") in text
+    assert "recovered within noise: True" not in text
+    assert sum("ln k_u" in x for x in lines) == 1 and not any("ln c_v" in x for x in lines)
+
+
 # ---- uniformity (LSU, differential evolution) -----------------------------------------------------------------
 @pytest.fixture(scope="module")
 def lsu_result():
@@ -145,6 +235,9 @@ def test_uniformity_recovers_lsu_trace_within_noise(lsu_result):
     d1 = rep["fisher_directions"][0]
     assert abs(d1["loadings"]["k_u"]) > 0.9
     assert abs(d1["error"]) < sigma / s1
+    # the CLI's text is tables, not the report's dicts
+    text = "\n".join(format_result(lsu_result, {k: f"out.{k}" for k in ("toml", "json", "csv")}))
+    assert "{" not in text and "trace recovered within the noise" in text and "identifiable alone" in text
     # the written set loads and carries the recovered values
     p = lsu_result.params
     for row in rep["parameters"]:
@@ -183,6 +276,10 @@ def test_cleat_recovers_traces_within_noise(cleat_result):
     for name in ("k_bx", "k_bz", "c_bx", "c_bz"):
         assert rows[name]["identifiable"], name
         assert abs(rows[name]["error_relative"]) < 3 * rows[name]["se_relative"] + 0.01, name
+    lines = format_result(cleat_result, {k: f"out.{k}" for k in ("toml", "json", "csv")})
+    assert not any("{" in x for x in lines)
+    assert next(x for x in lines if x.lstrip().startswith("trace RMS difference")).split()[-4:] == \
+        ["Fz", "[N]", "Fx", "[N]"]
 
 
 # ---- CLI ------------------------------------------------------------------------------------------------------

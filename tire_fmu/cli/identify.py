@@ -124,20 +124,76 @@ def _static_lines(r: dict) -> list[str]:
     return lines
 
 
+def _columns(header, rows, right) -> list[str]:
+    """Aligned text columns of pre-formatted cells (``right[j]``: right-align column j), indented two spaces."""
+    widths = [max([len(h)] + [len(r[j]) for r in rows]) for j, h in enumerate(header)]
+
+    def line(cells):
+        return ("  " + "  ".join(c.rjust(w) if r else c.ljust(w) for c, w, r in zip(cells, widths, right))).rstrip()
+
+    return [line(header), "  " + "  ".join("-" * w for w in widths)] + [line(r) for r in rows]
+
+
+def _percent(x: float) -> str:
+    """A relative 1-sigma or error [%]; above 1000 % it says only that (the figure carries no information)."""
+    return f"{100 * x:.3g}" if abs(x) < 10 else ">1000"
+
+
+def _channels(r: dict) -> dict[str, dict]:
+    """The trace RMS figures by channel: the cleat report has one table per channel, the LSU one the Fz figures."""
+    rms = r["rms_N"]
+    return rms if all(isinstance(v, Mapping) for v in rms.values()) else {"Fz": rms}
+
+
 def _recovery_lines(problem: str, r: dict) -> list[str]:
-    lines = [f"{problem} recovery (noise sigma: {r['noise']})", f"  rms: {r['rms_N']}",
-             f"  recovered within noise: {r['recovered_within_noise']}",
-             f"  {'param':9s} {'start':>11s} {'truth':>11s} {'fitted':>11s} {'err':>8s} {'1-sigma':>8s}"]
-    for row in r["parameters"]:
-        se = f"{100 * row['se_relative']:7.1f}%" if row["se_relative"] < 10 else "  >1000%"
-        lines.append(f"  {row['name']:9s} {row['start']:11.4g} {row['truth']:11.4g} {row['fitted']:11.4g} "
-                     f"{100 * row['error_relative']:7.1f}% {se}  {_status(row)}")
-    for d in r.get("fisher_directions") or []:
-        if d["identifiable"]:
-            comb = " ".join(f"{v:+.2f} ln {k}" for k, v in d["loadings"].items())
-            lines.append(f"  identifiable combination (1-sigma {100 * d['se_relative']:.2g} %, recovered to "
-                         f"{100 * d['error']:+.2g} %): {comb}")
-    return lines
+    """A recovery (uniformity, cleat) as tables: the traces' RMS differences, the verdicts, the parameters and
+    the combinations the trace determines.
+
+    The report's two verdicts answer different questions and are printed as such: *trace recovered within the
+    noise* compares the recovered model's trace with the clean one; *identifiable* is a parameter's own Fisher
+    1-sigma (all fitted parameters free) below 10 %.  At 60 rpm the LSU trace fixes only a few combinations of
+    its 14 parameters, so the trace can be reproduced to within the noise while no parameter is determined
+    alone: both are true, and the line says so instead of "recovered within noise: True" above 14 rows of
+    "not identifiable".  (The cause of the rows' uniform ">1000 %" was separate, fixed in
+    :func:`tire_fmu.studies.identify.fisher.log_covariance`: the normal matrix lost the weakest directions to
+    rounding; the 1-sigma now shown is the covariance's own.)
+    """
+    channels = _channels(r)
+    noise = r["noise"]
+    sigma_text = ", ".join(f"{ch} {v['noise_sigma']:.4g} N" for ch, v in channels.items())
+    lines = [r.get("description") or f"{problem} recovery",
+             f"  noise: white Gaussian, sigma {sigma_text} ({100 * noise['fraction']:g} % of the RMS of the clean "
+             "force variation)", ""]
+    figures = (("start vs clean", "start_vs_clean"), ("recovered vs clean", "recovered_vs_clean"),
+               ("recovered vs measured", "recovered_vs_measured"), ("noise sigma", "noise_sigma"))
+    lines += _columns(["trace RMS difference"] + [f"{ch} [N]" for ch in channels],
+                      [[label] + [f"{v[key]:.4g}" for v in channels.values()] for label, key in figures],
+                      [False] + [True] * len(channels))
+    rows = r["parameters"]
+    n_id, n_rec = sum(row["identifiable"] for row in rows), sum(row["recovered"] for row in rows)
+    combos = [d for d in (r.get("fisher_directions") or []) if d["identifiable"]]
+    within = "yes" if r["recovered_within_noise"] else "no"
+    lines += ["", f"  trace recovered within the noise (RMS recovered vs clean below the noise sigma"
+                  f"{' in every channel' if len(channels) > 1 else ''}): {within}",
+              f"  parameters identifiable alone (Fisher 1-sigma < 10 %): {n_id} of {len(rows)}; recovered "
+              f"(identifiable and within 3 sigma + 1 % of the truth): {n_rec} of {len(rows)}"
+              + (f"; the trace determines {len(combos)} combination{'s' if len(combos) != 1 else ''} of them "
+                 "(below)" if combos else ""), ""]
+    table = [[row["name"], row["unit"], f"{row['start']:.4g}", f"{row['truth']:.4g}", f"{row['fitted']:.4g}",
+              f"{100 * row['error_relative']:+.3g}", _percent(row["se_relative"]),
+              _percent(row["se_conditional"]) if row.get("se_conditional") is not None else "-", _status(row)]
+             for row in rows]
+    lines += _columns(["param", "unit", "start", "truth", "fitted", "error [%]", "1-sigma [%]", "alone [%]",
+                       "status"], table, [False, False, True, True, True, True, True, True, False])
+    lines.append("  (1-sigma: all fitted parameters free; alone: the others known)")
+    if combos:
+        lines.append("")
+        crow = [[f"{100 * d['se_relative']:.2g}", f"{100 * d['error']:+.2g}",
+                 f"{d['error_in_se']:+.2f}" if d.get("error_in_se") is not None else "-",
+                 " ".join(f"{v:+.2f} ln {k}" for k, v in d["loadings"].items())] for d in combos]
+        lines += _columns(["1-sigma [%]", "error [%]", "error [sigma]", "identifiable combination (unit vector)"],
+                          crow, [True, True, True, False])
+    return lines + [""]
 
 
 def _modes_lines(r: dict) -> list[str]:

@@ -31,14 +31,27 @@ def log_covariance(J: np.ndarray, noise_std: np.ndarray, weights: np.ndarray | N
     Returns:
         Covariance, shape (n, n); directions the data do not determine get a huge (1e12) variance.
     """
+    J = np.asarray(J, float)
     s2 = np.broadcast_to(np.asarray(noise_std, float) ** 2, (J.shape[0],))
     w = 1.0 / s2 if weights is None else np.broadcast_to(np.asarray(weights, float), (J.shape[0],))
-    A = J.T @ (w[:, None] * J)
-    B = J.T @ ((w * w * s2)[:, None] * J)
-    evals, V = np.linalg.eigh(A)
-    floor = max(float(evals.max()), 1e-300) * 1e-14
-    inv = (V / np.where(evals > floor, evals, floor * 1e-12)) @ V.T
-    return inv @ B @ inv
+    # Through the SVD of W^1/2 J = U S V^T, not the normal matrix A = J^T W J: forming A squares the
+    # condition number, so a direction whose singular value is below ~1e-7 of the largest was lost to
+    # rounding and floored to a variance of ~1e26 / lambda_max; round-off loadings of 1e-10 on it then gave
+    # every parameter of the 14-parameter LSU recovery (s_min / s_max = 2e-9) the 1e6 cap as its 1-sigma
+    # (">1000 %"), k_bz's true 390 % included.  The SVD resolves singular values down to eps * s_max.
+    # A^-1 = V S^-2 V^T; B = J^T W^2 diag(s2) J = V S U^T diag(w s2) U S V^T, so A^-1 B A^-1 =
+    # V S^-1 M S^-1 V^T with M = U^T diag(w s2) U (the identity for the efficient weights).
+    Jw = np.sqrt(w)[:, None] * J
+    U, S, Vt = np.linalg.svd(Jw, full_matrices=False)
+    tol = max(float(S.max(initial=0.0)), 1e-300) * max(J.shape) * np.finfo(float).eps
+    s_inv = np.where(S > tol, 1.0 / np.where(S > tol, S, 1.0), 1e6)    # undetermined: 1e12 variance
+    M = U.T @ ((w * s2)[:, None] * U)
+    VS = Vt.T * s_inv
+    cov = VS @ M @ VS.T
+    if len(S) < J.shape[1]:             # fewer residuals than parameters: the rest of the space is undetermined
+        rest = np.linalg.svd(Jw, full_matrices=True)[2][len(S):]
+        cov += 1e12 * rest.T @ rest
+    return cov
 
 
 def fisher_directions(J: np.ndarray, noise_std, names: Sequence[str]) -> tuple[list[dict], np.ndarray]:
