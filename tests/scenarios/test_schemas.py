@@ -95,7 +95,12 @@ def test_unknown_kind_and_missing_file(tmp_path, capsys):
     (tmp_path / "bad.toml").write_text('kind = "cleat_drun"\n')
     assert main(["run", str(tmp_path / "bad.toml")]) == 2
     err = capsys.readouterr().err
-    assert err.startswith(f"tire-fmu: error: {tmp_path / 'bad.toml'}: unknown scenario kind 'cleat_drun'; known: ")
+    assert err.startswith(f"tire-fmu: error: {tmp_path / 'bad.toml'}: unknown scenario kind 'cleat_drun'; "
+                          "did you mean 'cleat_drum'? (known: ")
+    (tmp_path / "far.toml").write_text('kind = "no_such_kind"\n')      # nothing close: no guess, the list only
+    assert main(["run", str(tmp_path / "far.toml")]) == 2
+    err = capsys.readouterr().err
+    assert "unknown scenario kind 'no_such_kind' (known: " in err and "did you mean" not in err
     assert main(["run", str(tmp_path / "nope.toml")]) == 2
     assert capsys.readouterr().err.startswith("tire-fmu: error: scenario file ")
 

@@ -32,7 +32,7 @@ from typing import Any, Mapping
 
 import numpy as np
 
-from .spec import ParameterError, ParameterSchema, ParameterSpec
+from .spec import META_TABLES, ParameterError, ParameterSchema, ParameterSpec
 
 #: Name of the built-in parameter set used when none is given.
 DEFAULT_PARAMETER_SET = "ring3d_205_55R16"
@@ -170,30 +170,46 @@ def load_parameters(name_or_path: str | Path | None = None) -> Ring3DParameters:
     path = _parameter_set_path(name_or_path)
     if path is not None:
         text = path.read_text(encoding="utf-8")
-        label = path.stem
+        name, label = path.stem, str(path)      # the set is named after its stem; messages name the file
     else:
         stem = str(name_or_path)
         ref = resources.files(__package__) / "data" / f"{stem}.toml"
         if not ref.is_file():
             raise FileNotFoundError(f"no 3D-ring parameter set {stem!r} (looked for {ref})")
         text = ref.read_text(encoding="utf-8")
-        label = stem
-    return parse_parameters(SCHEMA.toml_document(text, label), name=label)
+        name = label = stem
+    return parse_parameters(SCHEMA.toml_document(text, label), name=name, label=label)
 
 
-def parse_parameters(doc: Mapping[str, Any], name: str = "custom") -> Ring3DParameters:
+def parse_parameters(doc: Mapping[str, Any], name: str = "custom", label: str | None = None) -> Ring3DParameters:
     """Validate a parsed TOML document of a parameter set.
 
     Args:
         doc: dict from ``tomllib``: a ``[meta]`` table plus group tables of parameter entries.
         name: label used when ``[meta].name`` is absent.
+        label: the file (or set) named at the start of every error message (default ``name``).
 
     Returns:
         Validated :class:`Ring3DParameters`.
+
+    Raises:
+        Ring3DParameterError: starting with ``label`` (and the ``[table]`` of a bad value).
     """
-    parsed = SCHEMA.read(doc, name, default_source="")
-    return Ring3DParameters(parsed.values, name=str(parsed.meta.get("name", name)), sources=parsed.sources,
-                            descriptions=parsed.descriptions)
+    label = name if label is None else label
+    parsed = SCHEMA.read(doc, label, default_source="")
+    # a bad value is named with the table it was written in (the file's fault, not the model's)
+    for group, table in doc.items():
+        if group not in META_TABLES and isinstance(table, Mapping):
+            for key in table:
+                try:
+                    SCHEMA.check_value(key, parsed.values[key])
+                except Ring3DParameterError as exc:
+                    raise Ring3DParameterError(f"{label}: [{group}] {exc}") from None
+    try:
+        return Ring3DParameters(parsed.values, name=str(parsed.meta.get("name", name)), sources=parsed.sources,
+                                descriptions=parsed.descriptions)
+    except Ring3DParameterError as exc:     # a missing parameter or a constraint between several
+        raise Ring3DParameterError(f"{label}: {exc}") from None
 
 
 def as_param_dict(params: "Ring3DParameters | Mapping[str, Any] | str | Path | None") -> dict[str, Any]:

@@ -44,6 +44,7 @@ Parameters the thesis names but does not give (optional in files, :data:`OPTIONA
 from __future__ import annotations
 
 import dataclasses
+import difflib
 import math
 from dataclasses import dataclass
 from importlib import resources
@@ -311,7 +312,10 @@ def _resolve_source(source: str | Path) -> tuple[str, bytes]:
         return text, _BUILTIN_TOML[text]
     path = Path(text)
     if not path.is_file():
-        raise ParameterError(f"parameter set {text!r} is neither a built-in set {list(BUILTIN_SETS)} nor a file")
+        close = difflib.get_close_matches(text, list(BUILTIN_SETS), n=1, cutoff=0.6)
+        raise ParameterError(f"parameter set {text!r} is neither a built-in set nor a file (no file "
+                             f"{str(path.absolute())!r}); built-in sets: {', '.join(BUILTIN_SETS)}"
+                             + (f"; did you mean {close[0]!r}?" if close else ""))
     return str(path), path.read_bytes()
 
 
@@ -329,10 +333,23 @@ def load_parameter_set(source: str | Path = DEFAULT_SET, **overrides: Any) -> Ti
         ParameterError: unknown table or key, unit mismatch, missing, non-finite or out-of-range value.
     """
     label, raw = _resolve_source(source)
-    parsed = SCHEMA.parse_toml(raw, label)
+    parsed = SCHEMA.parse_toml(raw, label)      # its errors start with the file (and name the [table])
+    # Every message about the file's contents names the file, and a value's also its [table] (the value as
+    # written there is at fault, not a parameter of the model somewhere): e.g. "sets/a.toml: [rigid_ring]
+    # parameter 'k_bz' = -5.0 N/m is outside the allowed range ...".
+    for key, value in parsed.values.items():
+        if key not in overrides:
+            try:
+                SCHEMA.check_value(key, value)
+            except ParameterError as exc:
+                raise ParameterError(f"{label}: [{PARAMETER_SPECS[key].group}] {exc}") from None
     values = {**parsed.values, **overrides}
     sources = {**parsed.sources, **{key: "override" for key in overrides}}
-    return TireParameters.from_mapping(values, name=parsed.meta.get("name", label), sources=sources)
+    try:
+        return TireParameters.from_mapping(values, name=parsed.meta.get("name", label), sources=sources)
+    except ParameterError as exc:    # a missing parameter, a constraint between several, a bad override
+        where = f"{label} with overrides of {', '.join(sorted(overrides))}" if overrides else label
+        raise ParameterError(f"{where}: {exc}") from None
 
 
 def write_parameter_set(params: TireParameters, path: str | Path, description: str = "",

@@ -38,8 +38,9 @@ import time
 from pathlib import Path
 from typing import Any, Iterable, Mapping
 
+from ..parameters import ParameterError
 from .output import jsonable, write_json
-from .schema import ScenarioError, Table, validate
+from .schema import ScenarioError, Table, did_you_mean, validate
 
 if sys.version_info >= (3, 11):
     import tomllib
@@ -113,7 +114,9 @@ def load_scenario(path: str | Path, kinds: Iterable[str] | Mapping[str, str] | N
     kind = spec.get("kind")
     known = sorted(kinds) if kinds is not None else None
     if not isinstance(kind, str) or (known is not None and kind not in known):
-        raise ScenarioError(f"{p}: unknown scenario kind {kind!r}" + (f"; known: {', '.join(known)}" if known else ""))
+        hint = did_you_mean(kind, known) if isinstance(kind, str) and known else ""
+        raise ScenarioError(f"{p}: unknown scenario kind {kind!r}{hint}" + (f" (known: {', '.join(known)})" if known
+                                                                              else ""))
     if isinstance(kinds, Mapping):
         try:
             spec = validate(spec, kind_schema(kind, kinds))
@@ -149,6 +152,10 @@ def run_scenario(path: str | Path, out_dir: str | Path = "results", backend: str
         summary = func(spec, out, spec["name"], backend=backend)
     except ScenarioError as exc:
         raise ScenarioError(f"{spec['_path']}: {exc}") from exc
+    except ParameterError as exc:
+        # a parameter-set error (its message names the set's file and table) raised while running this file:
+        # say which scenario file asked for that set, as the scenario's own errors do
+        raise ParameterError(f"{spec['_path']}: {exc}") from exc
     json_path = out / f"{spec['name']}.json"
     summary = {"scenario": spec["name"], "kind": spec["kind"], **summary}
     summary.setdefault("wall_s", time.perf_counter() - t0)

@@ -144,6 +144,12 @@ def _where(path: tuple, name: Any) -> str:
     return f"{head} {'.'.join(tail + (str(name),))}"
 
 
+def did_you_mean(word: str, candidates, fmt=repr) -> str:
+    """``"; did you mean 'x'?"`` for the candidate closest to a misspelled ``word`` (difflib ratio >= 0.6),
+    else ``""``: the tail of an error message about an unknown key, table or scenario kind."""
+    return _suggest(word, candidates, fmt)
+
+
 def _suggest(word: str, candidates, fmt=repr) -> str:
     close = difflib.get_close_matches(str(word), [str(c) for c in candidates], n=1, cutoff=0.6)
     return f"; did you mean {fmt(close[0])}?" if close else ""
