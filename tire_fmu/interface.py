@@ -27,6 +27,10 @@ from .parameters import BUILTIN_SETS, DEFAULT_SET, PARAMETER_SPECS, TireParamete
 MIN_STEP = 1e-6
 MAX_STEP = 1.0
 
+#: Allowed mismatch of a step's currentCommunicationPoint against the end of the last step, as a fraction of the
+#: step size (plus 1e-12 of the time itself): a master's t_k + h and its own t_(k+1) differ by rounding only.
+TIME_TOLERANCE = 1e-6
+
 #: Status codes of a step or an initialisation, numerically equal to FMI 2.0's fmi2Status.
 OK, WARNING, DISCARD, ERROR, FATAL = 0, 1, 2, 3, 4
 STATUS_NAMES = {OK: "OK", WARNING: "Warning", DISCARD: "Discard", ERROR: "Error", FATAL: "Fatal"}
@@ -37,8 +41,8 @@ STATUS_NAMES = {OK: "OK", WARNING: "Warning", DISCARD: "Discard", ERROR: "Error"
 LOG_CATEGORIES = {
     "logEvents": "Information messages (fmi2OK)",
     "logStatusWarning": "Messages with status fmi2Warning (e.g. a fixed parameter set after initialisation)",
-    "logStatusDiscard": "Messages with status fmi2Discard (a rejected communication step: bad input or step size)",
-    "logStatusError": "Messages with status fmi2Error (bad parameter, caller error, calling-sequence error)",
+    "logStatusDiscard": "Messages with status fmi2Discard (not used by fmi2DoStep: a bad input is fmi2Error)",
+    "logStatusError": "Messages with status fmi2Error (bad input or step, bad parameter, caller or calling-sequence error)",
     "logStatusFatal": "Messages with status fmi2Fatal (the FMU cannot be used any more)",
     "logAll": "All messages",
 }

@@ -9,8 +9,9 @@
  *
  * Build: gcc -std=c99 -O2 -I<fmpy>/c-code tire_host.c -o tire_host -ldl
  * Usage: tire_host FMU_DIR [LIBPYTHON or ""] [N_STEPS] [DT]
- * Exit status: 0 if every call returned fmi2OK, Fz is finite and > 0, a NaN input was discarded without
- * fmi2Terminated, a wrong GUID was refused, and fmi2DoStep after fmi2Terminate returned fmi2Error.
+ * Exit status: 0 if every call returned fmi2OK, Fz is finite and > 0, a NaN input was refused with fmi2Error
+ * (fmi2Terminated true, the outputs unchanged) and the run went on from the state saved before it
+ * (fmi2SetFMUstate), a wrong GUID was refused, and fmi2DoStep after fmi2Terminate returned fmi2Error.
  */
 #define _POSIX_C_SOURCE 200809L
 #include <dlfcn.h>
@@ -124,6 +125,7 @@ int main(int argc, char **argv) {
     LOAD(fmi2Instantiate) LOAD(fmi2SetupExperiment) LOAD(fmi2EnterInitializationMode)
     LOAD(fmi2ExitInitializationMode) LOAD(fmi2SetReal) LOAD(fmi2SetInteger) LOAD(fmi2GetReal)
     LOAD(fmi2DoStep) LOAD(fmi2Terminate) LOAD(fmi2FreeInstance) LOAD(fmi2GetBooleanStatus)
+    LOAD(fmi2GetFMUstate) LOAD(fmi2SetFMUstate) LOAD(fmi2FreeFMUstate)
 
     fmi2CallbackFunctions callbacks = {logger, calloc, free, NULL, NULL};
     char resources[4200];
@@ -158,25 +160,31 @@ int main(int argc, char **argv) {
     CHECK(fmi2GetReal(c, &vr_out, 1, &fz));
     printf("t = %.6f s  Fz = %.6f N\n", t, fz);
 
-    /* A NaN input must be rejected with fmi2Discard (never fmi2Fatal), leaving the outputs finite. */
+    /* A NaN input is the master's error: fmi2Error (never fmi2Fatal), the outputs unchanged and finite; the way
+     * back is the state saved before the step (or fmi2Reset). */
+    fmi2FMUstate saved = NULL;
+    CHECK(fmi2GetFMUstate(c, &saved));
     fmi2Real bad[2] = {NAN, 30.0 / 3.6};
     CHECK(fmi2SetReal(c, vr_in, 2, bad));
     fmi2Status s = fmi2DoStep(c, t, dt, fmi2True);
     fmi2Real fz_after = NAN;
     CHECK(fmi2GetReal(c, &vr_out, 1, &fz_after));
-    printf("NaN axle_z: fmi2DoStep status %d (2 = fmi2Discard), Fz still %.6f N\n", (int)s, fz_after);
-    fmi2Boolean wants_stop = fmi2True;
+    printf("NaN axle_z: fmi2DoStep status %d (3 = fmi2Error), Fz still %.6f N\n", (int)s, fz_after);
+    fmi2Boolean wants_stop = fmi2False;
     CHECK(fmi2GetBooleanStatus(c, fmi2Terminated, &wants_stop));
-    printf("after the Discard: fmi2Terminated = %d (0: fix the input and retry)\n", (int)wants_stop);
+    printf("after the Error: fmi2Terminated = %d (1: restore a state or reset)\n", (int)wants_stop);
+    CHECK(fmi2SetFMUstate(c, saved));
+    CHECK(fmi2FreeFMUstate(c, &saved));
     CHECK(fmi2SetReal(c, vr_in, 2, in));
-    CHECK(fmi2DoStep(c, t, dt, fmi2True)); /* the retried step */
+    CHECK(fmi2DoStep(c, t, dt, fmi2True)); /* the step again, from the restored state */
+    printf("after fmi2SetFMUstate: the step again returned fmi2OK\n");
 
     CHECK(fmi2Terminate(c));
     fmi2Status after_terminate = fmi2DoStep(c, t + dt, dt, fmi2True);
     printf("fmi2DoStep after fmi2Terminate: status %d (3 = fmi2Error)\n", (int)after_terminate);
     fmi2FreeInstance(c);
     free(xml);
-    int ok = isfinite(fz) && fz > 0.0 && s == fmi2Discard && fz_after == fz && wants_stop == fmi2False &&
+    int ok = isfinite(fz) && fz > 0.0 && s == fmi2Error && fz_after == fz && wants_stop == fmi2True &&
              after_terminate == fmi2Error;
     printf("%s\n", ok ? "C host: OK" : "C host: FAILED");
     return ok ? 0 : 1;

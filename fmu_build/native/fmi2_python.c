@@ -222,6 +222,8 @@ typedef struct {
     PyObject *slave, *messages;
     PyObject *set_real, *get_real, *do_step; /* bound methods of the hot path */
     PyObject *strings;                       /* keeps the strings of the last fmi2GetString alive */
+    char last_error[1024];                   /* the last fmi2Error message before the error state, for refusals */
+    int refusals;                            /* fmi2DoStep calls refused in the error state since it was entered */
 } Instance;
 
 #define STATE_MAGIC 0x54524653u /* "TRFS" */
@@ -249,7 +251,13 @@ static const char *default_category(fmi2Status status) {
 
 /* Send one message to the master's logger if its category is on (fmi2Error and fmi2Fatal always). */
 static void emit(Instance *in, fmi2Status status, const char *category, const char *text) {
-    if (!in->cb.logger) return;
+    /* the error that put the instance in error is the one a refused step repeats (not a later refusal) */
+    if (status >= fmi2Error && in->state != S_ERROR) snprintf(in->last_error, sizeof in->last_error, "%s", text);
+    if (!in->cb.logger) {
+        /* FMI 2.0 requires a logger; a master without one still sees why the FMU stopped */
+        if (status >= fmi2Error) fprintf(stderr, "%s: %s\n", in->name ? in->name : "TireRing", text);
+        return;
+    }
     int idx = category_index(category);
     if (idx < 0) category = default_category(status), idx = category_index(category);
     int on = status >= fmi2Error ||
@@ -340,7 +348,7 @@ static fmi2Status escaped(Instance *in, const char *fn) {
     exception_text(text, sizeof text);
     drain(in);
     logf_(in, fmi2Error, "%s: Python exception in the slave: %s", fn, text);
-    in->state = S_ERROR;
+    in->state = S_ERROR, in->refusals = 0;
     return fmi2Error;
 }
 
@@ -392,7 +400,7 @@ static fmi2Status lifecycle(Instance *in, const char *fn, PyObject *method, cons
         decref(r);
         drain(in);
         if (s <= fmi2Warning) in->state = on_ok;
-        else if (s == fmi2Error) in->state = S_ERROR;
+        else if (s == fmi2Error) in->state = S_ERROR, in->refusals = 0;
         else if (s == fmi2Fatal) in->state = S_FATAL;
     }
     py.PyGILState_Release(g);
@@ -476,6 +484,15 @@ static void free_instance(Instance *in) {
     free(in);
 }
 
+/* fmi2Instantiate's NULL: the reason, already logged, goes to stderr too -- a master that does not check for NULL
+ * (the Ecos command line crashes on it) or that shows its FMUs' log only at debug level still says why. */
+static fmi2Component instantiate_failed(Instance *in) {
+    fprintf(stderr, "TireRing FMU, instance '%s': %s (fmi2Instantiate returns NULL)\n", in->name, in->last_error);
+    fflush(stderr);
+    free_instance(in);
+    return NULL;
+}
+
 fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2String fmuGUID,
                               fmi2String fmuResourceLocation, const fmi2CallbackFunctions *functions,
                               fmi2Boolean visible, fmi2Boolean loggingOn) {
@@ -493,26 +510,22 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
     if (fmuType != fmi2CoSimulation) {
         logf_(in, fmi2Error, "fmi2Instantiate: fmuType %d is not supported: this FMU implements only FMI 2.0 "
               "Co-Simulation (fmi2CoSimulation = %d)", (int)fmuType, (int)fmi2CoSimulation);
-        free_instance(in);
-        return NULL;
+        return instantiate_failed(in);
     }
     if (!fmuGUID || !*fmuGUID) {
         logf_(in, fmi2Error, "fmi2Instantiate: no GUID given");
-        free_instance(in);
-        return NULL;
+        return instantiate_failed(in);
     }
     char *resources = uri_to_path(fmuResourceLocation);
     if (!resources) {
         logf_(in, fmi2Error, "fmi2Instantiate: fmuResourceLocation '%s' is not a file URI (file:///...)",
               fmuResourceLocation ? fmuResourceLocation : "(null)");
-        free_instance(in);
-        return NULL;
+        return instantiate_failed(in);
     }
     if (!ensure_python()) {
         logf_(in, fmi2Error, "fmi2Instantiate: %s", g_py_error);
         free(resources);
-        free_instance(in);
-        return NULL;
+        return instantiate_failed(in);
     }
     PyGILState_STATE g = py.PyGILState_Ensure();
     char err[2048] = "";
@@ -560,8 +573,7 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
     free(resources);
     if (!in->slave) {
         logf_(in, fmi2Error, "fmi2Instantiate: %s", err);
-        free_instance(in);
-        return NULL;
+        return instantiate_failed(in);
     }
     in->state = S_INSTANTIATED;
     return in;
@@ -642,10 +654,19 @@ fmi2Status fmi2DoStep(fmi2Component c, fmi2Real currentCommunicationPoint, fmi2R
                       fmi2Boolean noSetFMUStatePriorToCurrentPoint) {
     Instance *in = (Instance *)c;
     if (!in) return fmi2Error;
-    if (in->state == S_STEP_FAILED) {
-        logf_(in, fmi2Error, "fmi2DoStep at t=%.17g s refused: the slave asked to terminate after its last "
-              "fmi2Discard (fmi2GetBooleanStatus(fmi2Terminated) = true); call fmi2Terminate, fmi2Reset or "
-              "fmi2SetFMUstate", currentCommunicationPoint);
+    if (in->state == S_STEP_FAILED || in->state == S_ERROR) {
+        /* A master that ignores statuses (ecospy, Ecos) keeps stepping: it is told once why, not at every step. */
+        if (in->refusals++ == 0) {
+            logf_(in, fmi2Error, "fmi2DoStep at t=%.17g s refused: the instance is in error after \"%s\"; call "
+                  "fmi2Reset, or fmi2SetFMUstate with a state saved before the error (further refused steps are "
+                  "not logged)", currentCommunicationPoint, in->last_error);
+            /* A master that steps on after fmi2Error has ignored the status; those masters (ecospy, Ecos) show
+             * their FMUs' log only at debug level, so the cause goes to stderr as well, once per error. */
+            fprintf(stderr, "TireRing FMU, instance '%s': fmi2DoStep at t=%.17g s after fmi2Error (the master "
+                    "ignored the status; the outputs are held at their last valid values): %s\n", in->name,
+                    currentCommunicationPoint, in->last_error);
+            fflush(stderr);
+        }
         return fmi2Error;
     }
     if (!allowed(in, "fmi2DoStep", B(S_STEP_COMPLETE))) return in->state == S_FATAL ? fmi2Fatal : fmi2Error;
@@ -664,15 +685,15 @@ fmi2Status fmi2DoStep(fmi2Component c, fmi2Real currentCommunicationPoint, fmi2R
         if (s <= fmi2Warning) {
             in->last_successful_time = currentCommunicationPoint + communicationStepSize;
         } else if (s == fmi2Discard) {
-            /* A Discard leaves the slave's state as before the step (its contract), so the master may fix the
-             * input and retry unless the slave says it cannot continue. */
+            /* The tire slave never discards a step (a bad input is fmi2Error: fmpy's simulate_fmu would retry a
+             * Discard for ever); kept for a slave that does: a retry unless it says it cannot continue. */
             PyObject *w = call(in, NULL, "wants_to_terminate", NULL);
             int terminate = w ? py.PyObject_IsTrue(w) : 1;
             if (!w) py.PyErr_Clear();
             decref(w);
             in->state = terminate ? S_STEP_FAILED : S_STEP_COMPLETE;
         } else if (s == fmi2Error) {
-            in->state = S_ERROR;
+            in->state = S_ERROR, in->refusals = 0;
         } else if (s == fmi2Fatal) {
             in->state = S_FATAL;
         }
@@ -903,7 +924,7 @@ fmi2Status fmi2SetFMUstate(fmi2Component c, fmi2FMUstate FMUstate) {
         s = st ? to_status(st) : fmi2Error;
         if (s <= fmi2Warning && mode && t) {
             long m = py.PyLong_AsLong(mode);
-            if (m >= S_INSTANTIATED && m < S_FATAL) in->state = (State)m;
+            if (m >= S_INSTANTIATED && m < S_FATAL) in->state = (State)m, in->refusals = 0;
             in->last_successful_time = py.PyFloat_AsDouble(t);
         }
         if (py.PyErr_Occurred()) py.PyErr_Clear();

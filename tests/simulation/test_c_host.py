@@ -53,7 +53,8 @@ def test_c_host_runs_tire_fmu(tmp_path, tire_fmu_path, preload):
                              {"n_nodes": 120, "n_modes": 20}, ["Fz"], include_initial=True)["Fz"]
     fz0, fz = (float(proc.stdout.split("Fz = ")[k].split()[0]) for k in (1, 2))
     assert fz0 == pytest.approx(out[0], abs=1e-6) and fz == pytest.approx(out[-1], abs=1e-6)
-    assert "status 2 (2 = fmi2Discard)" in proc.stdout and "'axle_z' = nan" in proc.stdout
-    assert "fmi2Terminated = 0" in proc.stdout and "after fmi2Terminate: status 3" in proc.stdout
+    assert "status 3 (3 = fmi2Error)" in proc.stdout and "'axle_z' = nan" in proc.stdout
+    assert "fmi2Terminated = 1" in proc.stdout and "the step again returned fmi2OK" in proc.stdout
+    assert "after fmi2Terminate: status 3" in proc.stdout
     assert "is not this FMU's" in proc.stdout  # the wrong GUID was refused with a message
     assert "not allowed in state Terminated" in proc.stdout

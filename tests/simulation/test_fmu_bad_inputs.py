@@ -32,15 +32,16 @@ def test_quarter_car_bad_input(case, quarter_car_fmu_path, qc_instance):
     assert ok, detail
 
 
-def test_messages_need_logging_on_but_error_message_is_always_readable(tire_fmu_path):
-    """pythonfmu forwards log messages only with loggingOn; the error_message variable works regardless."""
+def test_errors_reach_the_logger_with_logging_off_and_error_message_is_readable(tire_fmu_path):
+    """A bad input is fmi2Error: logged even with loggingOn = false; ``error_message`` holds it as well."""
     with FmuRunner(tire_fmu_path, "quiet", logging_on=False) as inst:
         inst.initialise({"n_nodes": 120, "n_modes": 20}, {"axle_z": 0.31, "speed": 8.0})
         inst.set({"speed": -2.5})
         with pytest.raises(Exception) as err:
             inst.step(1e-3)
-        assert getattr(err.value, "status", None) == 2
-        assert inst.messages == []
+        assert getattr(err.value, "status", None) == 3
+        assert [(s, c) for s, c, _ in inst.messages] == [(3, "logStatusError")]
+        assert "speed" in inst.messages[0][2] and "-2.5" in inst.messages[0][2]
         message = inst.get(["error_message"])["error_message"]
         assert "speed" in message and "-2.5" in message
 

@@ -1,8 +1,9 @@
 """The FMI status contract of TireRing.fmu, item by item, through the raw FMI 2.0 C functions (fmpy's ctypes).
 
 Each test drives ``fmi2*`` directly and reads the returned fmi2Status, as a C master would: fmi2Error for a
-bad parameter at ``fmi2ExitInitializationMode``, fmi2Discard without fmi2Terminated for a bad input, no step
-after ``fmi2Terminate``, fmi2Error (never fmi2Fatal) for caller errors, GUID and fmuType checked at
+bad parameter at ``fmi2ExitInitializationMode``, fmi2Error for a bad input, a bad step size or a communication
+point that does not continue the last step (with fmi2SetFMUstate or fmi2Reset as the way back), no step after
+``fmi2Terminate``, fmi2Error (never fmi2Fatal) for caller errors, GUID and fmuType checked at
 instantiation, log categories, and the serialised-state format.
 """
 
@@ -94,28 +95,83 @@ def test_bad_parameter_fails_exit_initialisation_with_error(inst, parameters, ne
     assert get_real(inst, "Fz") == pytest.approx(python_fz(1), rel=1e-9)     # as a fresh instance
 
 
-# ---- item 4: a Discard is not a request to stop ----------------------------------------------------------------
-def test_discard_does_not_set_terminated_and_the_step_can_be_retried(inst):
+# ---- issue 21, items 1-2: a bad input is the master's error; the way back is fmi2SetFMUstate or fmi2Reset ------------
+def test_bad_input_is_an_error_and_set_fmu_state_is_the_way_back(inst):
     start(inst)
     assert raw(inst, "fmi2ExitInitializationMode") == OK
     assert raw(inst, "fmi2DoStep", 0.0, 1e-3, 1) == OK
     fz = get_real(inst, "Fz")
+    saved = ctypes.c_void_p()
+    assert raw(inst, "fmi2GetFMUstate", ctypes.byref(saved)) == OK
     inst.messages.clear()
     assert raw(inst, "fmi2SetReal", vrs(inst.var("axle_z").vr), 1, reals(float("nan"))) == OK
-    assert raw(inst, "fmi2DoStep", 1e-3, 1e-3, 1) == DISCARD
-    assert not terminated(inst)
+    assert raw(inst, "fmi2DoStep", 1e-3, 1e-3, 1) == ERROR
+    assert terminated(inst)
     assert last_successful_time(inst) == pytest.approx(1e-3)
-    assert get_real(inst, "Fz") == fz
-    # logged as a Discard, in its own category (was fmi2Error / logStatusError)
-    assert [(s, c) for s, c, _ in inst.messages] == [(DISCARD, "logStatusDiscard")]
-    # fix the input and retry the same step
+    assert get_real(inst, "Fz") == fz                                  # the outputs of the last good step
+    assert [(s, c) for s, c, _ in inst.messages] == [(ERROR, "logStatusError")]
+    assert "'axle_z' = nan" in inst.messages[-1][2]
+    # fixing the input is not enough: the instance is in error, and says once why (a master that ignores
+    # statuses is not flooded)
+    assert raw(inst, "fmi2SetReal", vrs(inst.var("axle_z").vr), 1, reals(0.31)) == ERROR   # not settable in error
+    assert raw(inst, "fmi2DoStep", 1e-3, 1e-3, 1) == ERROR
+    assert "refused" in inst.messages[-1][2] and "'axle_z' = nan" in inst.messages[-1][2]
+    count = len(inst.messages)
+    assert raw(inst, "fmi2DoStep", 1e-3, 1e-3, 1) == ERROR
+    assert len(inst.messages) == count
+    # the state saved before the error: the step then goes on as in a clean run
+    assert raw(inst, "fmi2SetFMUstate", saved) == OK
+    assert not terminated(inst)
     assert raw(inst, "fmi2SetReal", vrs(inst.var("axle_z").vr), 1, reals(0.31)) == OK
     assert raw(inst, "fmi2DoStep", 1e-3, 1e-3, 1) == OK
     assert last_successful_time(inst) == pytest.approx(2e-3)
+    assert get_real(inst, "Fz") == pytest.approx(python_fz(2), rel=1e-9)
+    # and a second error is reported again (the refusal counter starts anew)
+    inst.messages.clear()
+    assert raw(inst, "fmi2DoStep", 2e-3, 2.0, 1) == ERROR
+    assert "communication step size = 2.0 s" in inst.messages[-1][2]
+    assert raw(inst, "fmi2DoStep", 2e-3, 1e-3, 1) == ERROR
+    assert "refused" in inst.messages[-1][2] and "2.0 s" in inst.messages[-1][2]
+    assert raw(inst, "fmi2FreeFMUstate", ctypes.byref(saved)) == OK
+    assert raw(inst, "fmi2Reset") == OK
 
 
-def test_failed_model_sets_terminated_and_refuses_further_steps(inst, tire_fmu_path):
-    """A model failure that is not an input error: Discard with fmi2Terminated = true, then fmi2Error.
+@pytest.mark.parametrize("label,point", [("forward jump", 0.5), ("backward step", 0.0), ("rounding-sized", None)])
+def test_communication_point_must_continue_the_last_step(inst, label, point):
+    """FMI 2.0: currentCommunicationPoint is the end of the last step (or the restored state's time)."""
+    start(inst)
+    assert raw(inst, "fmi2ExitInitializationMode") == OK
+    for k in range(12):
+        assert raw(inst, "fmi2DoStep", k * 1e-3, 1e-3, 1) == OK
+    inst.messages.clear()
+    if point is None:     # t_k + h against the master's k h: a few ulp apart, accepted
+        t = 12 * 1e-3
+        assert raw(inst, "fmi2DoStep", np.nextafter(t, 1.0), 1e-3, 1) == OK
+        assert raw(inst, "fmi2DoStep", 13 * 1e-3, 1e-3, 1) == OK
+        return
+    assert raw(inst, "fmi2DoStep", point, 1e-3, 1) == ERROR
+    message = inst.messages[-1][2]
+    assert f"currentCommunicationPoint = {point!r} s" in message and "0.012" in message, message
+    assert last_successful_time(inst) == pytest.approx(12e-3)
+
+
+def test_communication_point_after_set_fmu_state_is_the_restored_time(inst):
+    start(inst)
+    assert raw(inst, "fmi2ExitInitializationMode") == OK
+    assert raw(inst, "fmi2DoStep", 0.0, 1e-3, 1) == OK
+    saved = ctypes.c_void_p()
+    assert raw(inst, "fmi2GetFMUstate", ctypes.byref(saved)) == OK
+    for k in range(1, 5):
+        assert raw(inst, "fmi2DoStep", k * 1e-3, 1e-3, 1) == OK
+    assert raw(inst, "fmi2SetFMUstate", saved) == OK
+    assert raw(inst, "fmi2DoStep", 5e-3, 1e-3, 1) == ERROR        # the restored time is 1 ms
+    assert raw(inst, "fmi2SetFMUstate", saved) == OK
+    assert raw(inst, "fmi2DoStep", 1e-3, 1e-3, 1) == OK
+    assert raw(inst, "fmi2FreeFMUstate", ctypes.byref(saved)) == OK
+
+
+def test_failed_model_is_an_error_and_refuses_further_steps(inst, tire_fmu_path):
+    """A model failure that is not an input error: fmi2Error with fmi2Terminated = true, then refused steps.
 
     The failure is put in through the documented state format (an instance state whose mode is 'failed').
     """
@@ -136,11 +192,10 @@ def test_failed_model_sets_terminated_and_refuses_further_steps(inst, tire_fmu_p
     inst.set_state(failed)
     inst.free_state(failed)
     inst.messages.clear()
-    assert raw(inst, "fmi2DoStep", 1e-3, 1e-3, 1) == DISCARD
+    assert raw(inst, "fmi2DoStep", 1e-3, 1e-3, 1) == ERROR
     assert "a simulated model failure" in inst.messages[-1][2]
     assert terminated(inst)
-    assert raw(inst, "fmi2DoStep", 1e-3, 1e-3, 1) == ERROR  # the slave asked to stop
-    assert "asked to terminate" in inst.messages[-1][2]
+    assert raw(inst, "fmi2DoStep", 1e-3, 1e-3, 1) == ERROR  # refused, not logged again
     assert raw(inst, "fmi2Terminate") == OK
 
 
@@ -202,8 +257,8 @@ def test_caller_errors_return_error_and_leave_the_instance_usable(inst):
     assert "wrong magic bytes" in inst.messages[-1][2]
     assert get_real(inst, "loaded_radius") == pytest.approx(0.31)  # the failed set changed nothing
     # after all these errors the instance still works
-    for k in range(3):
-        assert raw(inst, "fmi2DoStep", (k + 1) * 1e-3, 1e-3, 1) == OK
+    for k in range(4):
+        assert raw(inst, "fmi2DoStep", k * 1e-3, 1e-3, 1) == OK
     assert get_real(inst, "Fz") == pytest.approx(python_fz(4), rel=1e-9)     # the errors changed nothing
 
 
@@ -237,7 +292,7 @@ def test_log_categories_declared_and_used(inst, tire_fmu_path):
     assert re.findall(r'"(\w+)"', table) == declared  # the native layer filters by the same table
     categories = (ctypes.c_char_p * 1)(b"logNoSuchThing")
     assert raw(inst, "fmi2SetDebugLogging", 1, 1, categories) == ERROR
-    # only Discard messages on: a Warning is not logged, a Discard is, an Error always is
+    # only Discard messages on (none are sent): a Warning is not logged, an Error always is
     assert raw(inst, "fmi2SetDebugLogging", 0, 0, None) == OK
     assert raw(inst, "fmi2SetDebugLogging", 1, 1, (ctypes.c_char_p * 1)(b"logStatusDiscard")) == OK
     start(inst)
@@ -245,9 +300,17 @@ def test_log_categories_declared_and_used(inst, tire_fmu_path):
     inst.state = "stepping"
     inst.messages.clear()
     assert raw(inst, "fmi2SetReal", vrs(inst.var("k_u").vr), 1, reals(5e5)) == WARNING
-    assert raw(inst, "fmi2DoStep", 0.0, 0.0, 1) == DISCARD  # step size 0
     assert raw(inst, "fmi2SetReal", vrs(99999), 1, reals(1.0)) == ERROR
-    assert [(s, c) for s, c, _ in inst.messages] == [(DISCARD, "logStatusDiscard"), (ERROR, "logStatusError")]
+    assert raw(inst, "fmi2DoStep", 0.0, 0.0, 1) == ERROR  # step size 0
+    assert [(s, c) for s, c, _ in inst.messages] == [(ERROR, "logStatusError"), (ERROR, "logStatusError")]
+    # with the Warning category on, the Warning is logged too
+    assert raw(inst, "fmi2Reset") == OK
+    assert raw(inst, "fmi2SetDebugLogging", 1, 1, (ctypes.c_char_p * 1)(b"logStatusWarning")) == OK
+    start(inst)
+    assert raw(inst, "fmi2ExitInitializationMode") == OK
+    inst.messages.clear()
+    assert raw(inst, "fmi2SetReal", vrs(inst.var("k_u").vr), 1, reals(5e5)) == WARNING
+    assert [(s, c) for s, c, _ in inst.messages] == [(WARNING, "logStatusWarning")]
     assert all(c in declared for _, c, _ in inst.messages)
 
 

@@ -57,14 +57,14 @@ def test_include_initial_and_missing_inputs(tire_fmu_path):
     assert res["omega"][0] > 0  # speed kept its start value (8.33 m/s)
 
 
-def test_discard_raises_with_message(tire_fmu_path):
+def test_bad_input_raises_with_message(tire_fmu_path):
     inputs = cleat_inputs(10)
     inputs["axle_z"][6] = np.nan
     with pytest.raises(RunError) as err:
         run_fmu(inputs, 1e-3, SMALL, ["Fz"], fmu=tire_fmu_path)
-    assert err.value.status == 2 and err.value.time == pytest.approx(6e-3)
+    assert err.value.status == 3 and err.value.time == pytest.approx(6e-3)
     assert "axle_z" in str(err.value) and "nan" in str(err.value)
-    # the cached instance survives a Discard
+    # the cached instance survives an Error (the next run resets it)
     assert run_fmu(cleat_inputs(3), 1e-3, SMALL, ["Fz"], fmu=tire_fmu_path)["Fz"].shape == (3,)
 
 

@@ -7,18 +7,21 @@ at a time.  It contains no FMI code: the FMU slave (``fmu_build/tire_slave.py``)
 the Python runner (:class:`tire_fmu.simulation.python_runner.PythonRunner`) calls it directly, so the two
 backends agree bit for bit by construction.
 
-Status contract (codes of :mod:`tire_fmu.interface`; the FMU returns them as fmi2Status):
+Status contract (codes of :mod:`tire_fmu.interface`; the FMU returns them as fmi2Status).  It is designed from what
+the masters do with a status (``fmu_build/README.md``, "Masters"): fmpy's ``simulate_fmu`` retries a step for ever
+on fmi2Discard while fmi2Terminated is false, libcosim stops on a failed step, ecospy ignores statuses.  A bad
+input is the master's error, and no retry of the same step can succeed, so no step is ever discarded:
 
-- a bad input (NaN, inf, out of range, negative speed, deep penetration) or a communication step outside
-  [1e-6, 1] s: :meth:`do_step` returns DISCARD with a message naming the variable and the value; the model
-  state is unchanged (the model rejects the input before advancing, or rolls itself back) and the outputs
-  keep their last valid values, so the caller may fix the input and retry;
-- any other model failure (a bug, a non-finite result): DISCARD with the message, and the instance is
-  *failed* (later steps are discarded too), since its state can no longer be trusted;
+- a bad input (NaN, inf, out of range, negative speed, deep penetration), a communication step outside
+  [1e-6, 1] s, or a ``current_time`` that is not where the last step ended (:data:`TIME_TOLERANCE`):
+  :meth:`do_step` returns ERROR with a message naming the variable and the value; the model state is
+  unchanged (the model rejects the input before advancing, or rolls itself back) and the outputs keep their
+  last valid values, but the instance is in *error* (every later :meth:`do_step` returns ERROR, naming the
+  first error) until :meth:`reset` or :meth:`set_state` (FMI 2.0: fmi2Reset, fmi2SetFMUstate);
+- any other model failure (a bug, a non-finite result): ERROR with the message, the same error state;
 - a bad parameter (out of range, unknown parameter set, bad road spec, bad mode string):
-  :meth:`exit_initialisation` returns ERROR with a message naming the parameter and the value, the
-  instance is failed (every :meth:`do_step` returns DISCARD repeating that message; outputs stay 0) until
-  :meth:`reset`.
+  :meth:`exit_initialisation` returns ERROR with a message naming the parameter and the value, and the
+  instance is in error (outputs stay 0) until :meth:`reset`.
 
 Every message also goes to the ``log`` callback given at construction and to the ``error_message`` variable.
 
@@ -36,8 +39,8 @@ import math
 import traceback
 from typing import Any, Callable
 
-from ..interface import (CONFIG, DISCARD, ERROR, INPUTS, MAX_STEP, MIN_STEP, MODEL_CONFIG_NAMES, OK, OUTPUTS, WARNING,
-                         ModelInputError, Variable, all_variables)
+from ..interface import (CONFIG, ERROR, INPUTS, MAX_STEP, MIN_STEP, MODEL_CONFIG_NAMES, OK, OUTPUTS, WARNING,
+                         TIME_TOLERANCE, ModelInputError, Variable, all_variables)
 from ..parameters import BUILTIN_SETS, DEFAULT_SET, PARAMETER_SPECS, ParameterError, load_parameter_set
 from .config import ModelConfig
 from .registry import DEFAULT_MODEL, create_model
@@ -237,25 +240,34 @@ class TireInstance:
 
     @property
     def wants_to_terminate(self) -> bool:
-        """True once the instance cannot continue (failed initialisation or model failure): fmi2Terminated."""
+        """True once the instance is in error (a failed step or initialisation): fmi2Terminated."""
         return self.mode == "failed"
 
     def terminate(self) -> None:
         pass
 
     def do_step(self, current_time: float, step_size: float) -> int:
-        """Advance one communication step [current_time, current_time + step_size]; OK or DISCARD."""
+        """Advance one communication step [current_time, current_time + step_size]; OK or ERROR.
+
+        ERROR leaves the model as it was before the call and puts the instance in error (module docstring):
+        later steps are refused until :meth:`reset` or :meth:`set_state`.
+        """
         if self.mode != "stepping":
             if self.mode == "failed":
-                self.report(f"doStep at t={current_time!r} s refused: the instance failed to initialise "
-                            f"({self.failure})", DISCARD)
-            else:
-                self.report(f"doStep at t={current_time!r} s called before fmi2ExitInitializationMode", DISCARD)
-            return DISCARD
+                return self._fail(f"doStep at t={current_time!r} s refused: the instance is in error since "
+                                  f"{self.failure} (call fmi2Reset, or fmi2SetFMUstate with a state saved before)",
+                                  keep_failure=True)
+            return self._fail(f"doStep at t={current_time!r} s called before fmi2ExitInitializationMode",
+                              keep_failure=True)
         if not MIN_STEP <= step_size <= MAX_STEP:                  # NaN and inf fail too
-            self.report(f"doStep at t={current_time!r} s: communication step size = {step_size!r} s is outside "
-                        f"[{MIN_STEP:g}, {MAX_STEP:g}] s", DISCARD)
-            return DISCARD
+            return self._fail(f"doStep at t={current_time!r} s: communication step size = {step_size!r} s is "
+                              f"outside [{MIN_STEP:g}, {MAX_STEP:g}] s")
+        # FMI 2.0 (4.2.2, fmi2DoStep): currentCommunicationPoint is where the last step ended, or the restored
+        # state's time after fmi2SetFMUstate, or the start time.  Rounding of t_k + h against t_(k+1) is allowed.
+        if not abs(current_time - self.time) <= TIME_TOLERANCE * step_size + 1e-12 * max(1.0, abs(self.time)):
+            return self._fail(f"doStep: currentCommunicationPoint = {current_time!r} s is not the end of the last "
+                              f"step, {self.time!r} s (FMI 2.0 steps continue where the last one ended; "
+                              f"fmi2SetFMUstate restores an earlier time)")
         v = self.values
         rh, ax, az, sp, tq = v["road_height"], v["axle_x"], v["axle_z"], v["speed"], v["drive_torque"]
         # inputs checked once per step: plain comparisons with the ranges (NaN fails them); the detailed check
@@ -264,8 +276,7 @@ class TireInstance:
                 and _V[0] <= sp <= _V[1] and _TQ[0] <= tq <= _TQ[1]):
             bad = self._check_inputs()
             if bad:
-                self.report(f"doStep at t={current_time!r} s: {bad}", DISCARD)
-                return DISCARD
+                return self._fail(f"doStep at t={current_time!r} s: {bad}")
         try:
             if self._advance is not None:
                 code = self._advance(step_size, rh, ax, az, sp, tq, checked=True)
@@ -278,19 +289,19 @@ class TireInstance:
             else:
                 out = self.model.step(step_size, rh, ax, az, sp, drive_torque=tq)
                 message = self._store_outputs(out)
-            if message:  # the model advanced but its outputs are unusable: no continuation is trustworthy
-                self.mode, self.failure = "failed", message
-        except ModelInputError as exc:
-            # The model rejects the input with its state unchanged (its contract), so the caller may retry.
+        except Exception as exc:  # ModelInputError (state unchanged, by the model's contract) or a model failure
             message = self._describe(exc)
-        except Exception as exc:  # a model failure: the state may be half-advanced, refuse further steps
-            message = self._describe(exc)
-            self.mode, self.failure = "failed", message
         if message:
-            self.report(f"doStep at t={current_time!r} s, step {step_size!r} s: {message}", DISCARD)
-            return DISCARD
+            return self._fail(f"doStep at t={current_time!r} s, step {step_size!r} s: {message}")
         self.time = current_time + step_size
         return OK
+
+    def _fail(self, message: str, keep_failure: bool = False) -> int:
+        """Report ``message`` as ERROR and put the instance in error (the first cause is kept as ``failure``)."""
+        if not keep_failure:
+            self.mode, self.failure = "failed", message
+        self.report(message, ERROR)
+        return ERROR
 
     # ---- model construction and static equilibrium ----------------------------------------------------------
     def _key(self):

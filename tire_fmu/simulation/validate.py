@@ -25,7 +25,7 @@ import time
 import zipfile
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Callable
+from typing import Any, Callable
 
 import numpy as np
 
@@ -307,9 +307,10 @@ class BadCase:
         init_inputs: inputs overriding the scenario's first sample before leaving initialisation.
         step_inputs: inputs overriding the scenario at the faulty (4th) step.
         dt: communication step of the faulty step [s] (None: the scenario's).
-        status: expected status of the faulty call: "OK" or "Discard" for the 4th step; "Error" for
-            ``fmi2ExitInitializationMode`` (a bad parameter or initial input: the instance is then in the FMI
-            error state, refuses steps with fmi2Error and reports fmi2Terminated until ``fmi2Reset``).
+        status: expected status of the faulty call: "OK" or "Error" (TireRing; the pythonfmu QuarterCar:
+            "Discard") for the 4th step, or "Error" for ``fmi2ExitInitializationMode`` (a bad parameter or initial
+            input).  After an Error the instance is in the FMI error state: it refuses steps with fmi2Error and
+            reports fmi2Terminated until ``fmi2Reset`` or ``fmi2SetFMUstate``.
         must_contain: substrings the FMU's error message must contain (variable name, value).
         check: optional extra check on the outputs after the faulty step -> (ok, detail).
     """
@@ -332,23 +333,23 @@ def tire_bad_input_matrix() -> list[BadCase]:
     """The documented bad-input behaviour of TireRing (see the slave's module docstring / README)."""
     nan, inf = float("nan"), float("inf")
     cases = [
-        BadCase("NaN axle_z", "Discard", ("axle_z", "nan"), step_inputs={"axle_z": nan}),
-        BadCase("NaN road_height", "Discard", ("road_height", "nan"), step_inputs={"road_height": nan}),
-        BadCase("+inf speed", "Discard", ("speed", "inf"), step_inputs={"speed": inf}),
-        BadCase("-inf axle_x", "Discard", ("axle_x", "-inf"), step_inputs={"axle_x": -inf}),
-        BadCase("NaN drive_torque", "Discard", ("drive_torque", "nan"), step_inputs={"drive_torque": nan}),
-        BadCase("negative speed", "Discard", ("speed", "-1.0"), step_inputs={"speed": -1.0}),
-        BadCase("speed above the model's range", "Discard", ("speed", "150.0"), step_inputs={"speed": 150.0}),
+        BadCase("NaN axle_z", "Error", ("axle_z", "nan"), step_inputs={"axle_z": nan}),
+        BadCase("NaN road_height", "Error", ("road_height", "nan"), step_inputs={"road_height": nan}),
+        BadCase("+inf speed", "Error", ("speed", "inf"), step_inputs={"speed": inf}),
+        BadCase("-inf axle_x", "Error", ("axle_x", "-inf"), step_inputs={"axle_x": -inf}),
+        BadCase("NaN drive_torque", "Error", ("drive_torque", "nan"), step_inputs={"drive_torque": nan}),
+        BadCase("negative speed", "Error", ("speed", "-1.0"), step_inputs={"speed": -1.0}),
+        BadCase("speed above the model's range", "Error", ("speed", "150.0"), step_inputs={"speed": 150.0}),
         BadCase("airborne (axle 1 m above road)", "OK", init_inputs={"axle_z": 1.0}, step_inputs={"axle_z": 1.0},
                 check=_airborne),
-        BadCase("deep penetration (axle 5 cm above road)", "Discard", ("axle_z", "0.05"),
+        BadCase("deep penetration (axle 5 cm above road)", "Error", ("axle_z", "0.05"),
                 step_inputs={"axle_z": 0.05}),
         BadCase("NaN axle_z at initialisation", "Error", ("axle_z", "nan"), init_inputs={"axle_z": nan}),
     ]
     for dt in (1e-6, 1e-5, 1e-4, 1e-3, 1e-2, 1e-1, 1.0):
         cases.append(BadCase(f"communication step {dt:g} s", "OK", dt=dt))
     for dt in (0.0, -1e-3, 5e-7, 1.5, float("nan")):
-        cases.append(BadCase(f"communication step {dt!r} s", "Discard", ("communication step size", repr(dt)), dt=dt))
+        cases.append(BadCase(f"communication step {dt!r} s", "Error", ("communication step size", repr(dt)), dt=dt))
     cases += [
         BadCase("unknown parameter_set", "Error", ("parameter_set", "no_such_set"),
                 parameters={"parameter_set": "no_such_set"}),
@@ -385,18 +386,22 @@ def run_bad_case(fmu_path: Path, model: str, case: BadCase, inst: FmuRunner | No
     """Run one bad-input case: 3 good steps, the faulty step, then 3 good steps (checking recovery).
 
     A case that fails initialisation stops at ``fmi2ExitInitializationMode`` (TireRing: fmi2Error; the pythonfmu
-    QuarterCar returns fmi2OK there and discards the first step instead).
+    QuarterCar returns fmi2OK there and discards the first step instead).  A TireRing step that fails (fmi2Error)
+    must leave the outputs as they were, refuse the next step, and continue bit-identically to a clean run after
+    ``fmi2SetFMUstate`` with the state saved before it.
     """
     sc = reference_scenario(model, n_steps=8)
     own = inst is None
     inst = inst or FmuRunner(fmu_path, "bad_input")
     try:
-        status, before, bad_setup = _provoke(inst, sc, case)
+        status, before, bad_setup, saved = _provoke(inst, sc, case)
         after = inst.get(sc.outputs)
         message = inst.get(["error_message"])["error_message"]
         problems = _judge(case, status, before, after, message, " | ".join(m[2] for m in inst.messages))
         if status == "Discard" and not bad_setup:
             problems += _recovery_problems(inst, sc, model)
+        if status == "Error" and not bad_setup:
+            problems += _error_recovery_problems(inst, sc, saved, case)
         if status in ("Discard", "Error") and bad_setup:
             problems += _failed_instance_problems(inst, sc, status)
         shown = message if message else "(no message)"
@@ -410,12 +415,13 @@ def run_bad_case(fmu_path: Path, model: str, case: BadCase, inst: FmuRunner | No
             inst.reset()
 
 
-def _provoke(inst: FmuRunner, sc: Scenario, case: BadCase) -> tuple[str, dict | None, bool]:
+def _provoke(inst: FmuRunner, sc: Scenario, case: BadCase) -> tuple[str, dict | None, bool, Any]:
     """Initialise with the case's parameters/inputs and, if that succeeds, run up to and through its faulty step.
 
     Returns:
         (status of the first call that failed, or "OK"; the outputs before the faulty step or None; whether
-        the case is a bad set-up, i.e. its parameters or initial inputs are the fault).
+        the case is a bad set-up, i.e. its parameters or initial inputs are the fault; the FMU state saved
+        before a faulty step that is expected to fail with Error, else None).
     """
     inst.enter_initialisation({**sc.parameters, **(case.parameters or {})})
     inst.set({**_slice(sc.inputs, 0), **(case.init_inputs or {})})
@@ -424,7 +430,7 @@ def _provoke(inst: FmuRunner, sc: Scenario, case: BadCase) -> tuple[str, dict | 
     try:
         inst.exit_initialisation()
     except RunError as exc:
-        return _STATUS_NAMES.get(exc.status, str(exc.status)), None, bad_setup
+        return _STATUS_NAMES.get(exc.status, str(exc.status)), None, bad_setup, None
     faulty_k = 0 if bad_setup else 3
     # A successful initialisation with overridden inputs means "run in that condition": keep them.
     held = dict(case.init_inputs or {}) if not bad_setup else {}
@@ -432,12 +438,13 @@ def _provoke(inst: FmuRunner, sc: Scenario, case: BadCase) -> tuple[str, dict | 
         inst.step(sc.dt, {**_slice(sc.inputs, k), **held})
     inst.messages.clear()
     before = inst.get(sc.outputs)
+    saved = inst.get_state() if case.status == "Error" and not bad_setup else None
     inputs = {**_slice(sc.inputs, faulty_k), **held, **(case.step_inputs or {})}
     try:
         inst.step(case.dt if case.dt is not None else sc.dt, inputs)
     except RunError as exc:
-        return _STATUS_NAMES.get(exc.status, str(exc.status)), before, bad_setup
-    return "OK", before, bad_setup
+        return _STATUS_NAMES.get(exc.status, str(exc.status)), before, bad_setup, saved
+    return "OK", before, bad_setup, saved
 
 
 def _judge(case: BadCase, status: str, before, after: dict, message: str, logged: str) -> list[str]:
@@ -450,8 +457,8 @@ def _judge(case: BadCase, status: str, before, after: dict, message: str, logged
             problems.append(f"message lacks {text!r}")
     if not all(math.isfinite(v) for v in after.values()):
         problems.append(f"non-finite outputs {after}")
-    if status == "Discard" and before != after:
-        problems.append("outputs changed by a discarded step")
+    if status in ("Discard", "Error") and before is not None and before != after:
+        problems.append(f"outputs changed by a rejected step ({status})")
     if case.check is not None:
         ok, detail = case.check(after)
         if not ok:
@@ -470,6 +477,34 @@ def _recovery_problems(inst: FmuRunner, sc: Scenario, model: str) -> list[str]:
     clean = _steps(inst, sc, 0, 6)[3:]
     if not _identical(cont, clean):
         problems.append(f"state not rolled back (max |diff| {_max_diff(cont, clean):.3g})")
+    return problems
+
+
+def _error_recovery_problems(inst: FmuRunner, sc: Scenario, saved, case: BadCase) -> list[str]:
+    """After a step's fmi2Error: fmi2Terminated, the next step refused naming the first cause, and
+    ``fmi2SetFMUstate`` with the state saved before the step continues bit-identically to a clean run."""
+    problems = []
+    if inst.wants_to_terminate() is False:
+        problems.append("fmi2GetBooleanStatus(fmi2Terminated) is false after a step's fmi2Error")
+    inst.messages.clear()
+    try:
+        inst.state = "stepping"
+        inst.step(sc.dt)                                 # inputs cannot be set in the error state
+        problems.append("the instance accepted a step after fmi2Error")
+    except RunError as exc:
+        logged = " | ".join(m[2] for m in inst.messages)
+        if exc.status != 3 or "refused" not in logged or not all(t in logged for t in case.must_contain):
+            problems.append(f"the step after fmi2Error returned status {exc.status} with {logged!r}")
+    if saved is None:
+        return problems + ["no state saved before the faulty step"]
+    inst.set_state(saved, time=3 * sc.dt)
+    inst.free_state(saved)
+    cont = _steps(inst, sc, 3, 6)
+    inst.reset()
+    _start(inst, sc)
+    clean = _steps(inst, sc, 0, 6)[3:]
+    if not _identical(cont, clean):
+        problems.append(f"fmi2SetFMUstate did not restore the state (max |diff| {_max_diff(cont, clean):.3g})")
     return problems
 
 
