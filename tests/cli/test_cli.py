@@ -63,6 +63,8 @@ def test_run_a_study_kind_and_an_unknown_kind(tmp_path, capsys):
 
 
 @pytest.mark.parametrize("argv", [["sweep", "radial_stiffness"], ["sweep", "pcm_lsu", "--points", "20"]])
-def test_sweep_refuses_wrong_inputs(argv, capsys):
+def test_sweep_refuses_wrong_inputs(argv, capsys, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)           # the default --out is results/<name> under the working directory
     assert main(argv) == 2
     assert "error" in capsys.readouterr().err
+    assert list(tmp_path.iterdir()) == []    # a refused sweep writes nothing (it left an empty results/pcm_lsu/)

@@ -148,9 +148,9 @@ def run_studies(spec: dict, out_dir: str | Path, studies: Sequence[str], *, back
     if unknown:
         raise ValueError(f"unknown study {unknown[0]!r}: table7.3, individual, levels or sweep")
     out_dir = Path(out_dir)
-    out_dir.mkdir(parents=True, exist_ok=True)
     _, order, _, seed = sweep_defaults(spec, None, None, None, None)
     base = build_problem(spec, backend=backend)
+    out_dir.mkdir(parents=True, exist_ok=True)       # after the checks: a refused study leaves no empty folder
     fmu = fmu_path(base)
     cp = curve_path(base, out_dir, fmu)
     curve_cached = cp is not None and cp.is_file()

@@ -188,10 +188,10 @@ def run_sweep(spec: dict, out_dir: str | Path, *, method: str | None = None, ord
     t0 = time.perf_counter()
     spec = validated(spec)
     out_dir = Path(out_dir)
-    out_dir.mkdir(parents=True, exist_ok=True)
     method, order, points, seed = sweep_defaults(spec, method, order, points, seed)
     problem = build_problem(spec, level=level, random=random, backend=backend)
     check_points(problem, method, order, points)
+    out_dir.mkdir(parents=True, exist_ok=True)       # only now: a refused sweep leaves no empty folder behind
     fmu = fmu_path(problem)
     cp = curve_path(problem, out_dir, fmu)
     curve_cached = cp is not None and cp.is_file()
