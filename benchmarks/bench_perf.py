@@ -10,10 +10,14 @@ time is the minimum over ``--repeat`` runs: the machine is shared and noisy):
   fixed loaded radius, time per solve, with the Newton statistics (factorisations, iterations, sets per solve).
 - ``threads``: the rough-road contact sequence solved by 1, 2 and 4 independent solvers, one after the other and
   in as many threads; throughput ratio (sequential time / threaded time: 2 is perfect scaling on 2 cores).
-- ``cleat``: the 0.4 LI / 30 km/h cleat scenario, real-time factor (wall / simulated) in the Python model at
-  1 ms and at the scenario's 0.5 ms communication steps, and through the FMU (fmpy) at both.
+- ``cleat``: the 0.4 LI / 30 km/h cleat scenario, real-time factor in the Python model at 1 ms and at the
+  scenario's 0.5 ms communication steps, and through the FMU (fmpy) at both.
 - ``rough``: a flat road with the random profile ``ROUGH_ROAD`` (4 mm RMS), 4000 N, 30 km/h, 1 ms steps, 1 s:
-  wall time per communication step in the Python model and through the FMU (initialisation included).
+  wall time per communication step in the Python model and through the FMU.
+
+Real-time factors are those of :mod:`tire_fmu.simulation.runner` ("Timing"), as the scenario JSON and
+``tire-fmu bench`` report them: the stepping loop's wall time over the simulated time; the run's reset and
+initialisation (static equilibrium) is reported beside it (``*_initialise_s``).
 - ``init``: reset + initialisation on the rough road, one instance alone and two in two threads at once.
 - ``step_threads``: the model's compiled step in a compiled loop (no Python between steps), two models in two
   threads against one after the other: what the machine gives the step kernel itself.
@@ -275,16 +279,21 @@ def _python_vs_fmu(case, dt: float, repeat: int, fmu: bool) -> dict:
         shared_runner()                              # load once: runs are measured, not loading
         runners["fmu"] = shared_runner
     best = dict.fromkeys(runners, float("inf"))
+    best_init = dict.fromkeys(runners, float("inf"))
     results = {}
     for name, make in runners.items():
         results[name] = make().run(inputs, dt, settings, OUTPUTS)      # warm-up
     for _ in range(repeat):
         for name, make in runners.items():
-            best[name] = min(best[name], best_time(lambda make=make: make().run(inputs, dt, settings, OUTPUTS), 1))
+            runner = make()
+            runner.run(inputs, dt, settings, OUTPUTS)
+            best[name] = min(best[name], runner.last_timing.stepping_s)
+            best_init[name] = min(best_init[name], runner.last_timing.initialise_s)
     out = {}
     for name, wall in best.items():
         out[f"{name}_real_time_factor"] = wall / sim
         out[f"{name}_per_step_us"] = 1e6 * wall / n
+        out[f"{name}_initialise_s"] = best_init[name]
     if fmu:
         out["fmu_vs_python_max_rel_diff"] = max(
             float(np.max(np.abs(results["fmu"][k] - results["python"][k]))

@@ -2,8 +2,12 @@
 
 One figure per goal of issue 13, each with its verdict, measured through the FMU with fmpy as the master:
 
-- the 0.4 LI / 30 km/h cleat scenario at the defaults (360 nodes, 30 modes): real-time factor (wall / simulated,
-  the run's reset, initialisation and steps) at its 0.5 ms communication step and at 1 ms; goal <= 0.05;
+- the 0.4 LI / 30 km/h cleat scenario at the defaults (360 nodes, 30 modes): real-time factor at its 0.5 ms
+  communication step and at 1 ms; goal <= 0.05.  The factor is the one of :mod:`tire_fmu.simulation.runner`
+  ("Timing") and of the scenario JSON's ``real_time_factor``: the stepping loop's wall time over the simulated
+  time, instantiation and initialisation reported beside it in seconds.  Both come from one code path,
+  :func:`tire_fmu.scenarios.cleat.simulate_cleat`: here the best of repeated runs in one process (after a
+  warm-up run), and once as ``tire-fmu run`` reports it (the JSON of a fresh process: one run, its first);
 - the rough road (:data:`ROUGH_ROAD`, a seeded 4 mm RMS random profile, 4000 N, 30 km/h, 1 ms steps): wall time
   per communication step, initialisation excluded (the difference of a 1.0 s and a 0.2 s run); goal <= 0.2 ms;
 - a flat-road step of the tire (4000 N, 30 km/h, 1 ms, five inputs set and eight outputs read per step) over the
@@ -245,23 +249,45 @@ def build_trivial_fmu(folder: str | Path) -> Path:
 
 
 # ---- the goals ----------------------------------------------------------------------------------------------
-def cleat_fmu_figures(args=None) -> list[Figure]:
-    """Real-time factor of the 0.4 LI / 30 km/h cleat scenario through the FMU at 0.5 ms and 1 ms steps."""
-    from ..simulation.fmu_cache import shared_runner
+def cleat_scenario_json(scenario: str = "cleat_0p4LI_30kmh") -> dict:
+    """The JSON summary of ``tire-fmu run SCENARIO --json`` in a fresh process (FMU backend, a temporary output
+    folder): what a user's first run reports, its ``instantiate_s``, ``initialise_s`` and ``real_time_factor``."""
+    with tempfile.TemporaryDirectory(prefix="tire_bench_run_") as out:
+        p = subprocess.run([sys.executable, "-m", "tire_fmu.cli.main", "run", scenario, "--out", out, "--json"],
+                           capture_output=True, text=True, check=True, cwd=REPO)
+    return json.loads(p.stdout.strip().splitlines()[-1])
 
-    runner = shared_runner()
-    # best of 15: a run lasts about 12 ms, so one busy moment of a shared machine is a large part of it (best of 5
-    # scattered from 0.043 to 0.062 between runs of the same build; best of 15, 0.040 to 0.041)
+
+def cleat_fmu_figures(args=None) -> list[Figure]:
+    """Real-time factor of the 0.4 LI / 30 km/h cleat scenario through the FMU at 0.5 ms and 1 ms steps: the
+    scenario's own run (:func:`~tire_fmu.scenarios.cleat.simulate_cleat`), best of repeats in this process, and
+    the JSON of ``tire-fmu run`` in a fresh process (module docstring)."""
+    from ..scenarios import load_scenario
+    from ..scenarios.cleat import simulate_cleat
+
+    # best of 15: a run's steps last about 15-25 ms, so one busy moment of a shared machine is a large part of
+    # them (best of 5 scattered from 0.043 to 0.062 between runs of the same build; best of 15, 0.040 to 0.041)
     repeat = _repeat(args, 2, 15)
-    sec = "cleat 0.4 LI / 30 km/h through the FMU, 360 nodes / 30 modes (reset + initialisation + steps)"
+    sec = ("cleat 0.4 LI / 30 km/h through the FMU, 360 nodes / 30 modes (real-time factor: the steps' wall time / "
+           "simulated time)")
     out = []
     for dt in (5e-4, 1e-3):
-        settings, inputs, sim = cleat_case(dt)
-        runner.run(inputs, dt, settings, OUTPUTS)                  # warm-up (tables, caches)
-        wall = best_time(lambda: runner.run(inputs, dt, settings, OUTPUTS), repeat)
-        out.append(Figure(f"real-time factor at {dt * 1e3:g} ms steps", wall / sim, "-", 0.05, section=sec))
-        out.append(Figure(f"wall time per {dt * 1e3:g} ms step", 1e6 * wall / len(inputs["axle_z"]), "us",
-                          section=sec))
+        spec = load_scenario("cleat_0p4LI_30kmh")
+        spec["simulation"]["communication_step_s"] = dt
+        simulate_cleat(spec, "fmu", progress=False)                # warm-up (loading, tables, caches)
+        runs = [simulate_cleat(spec, "fmu", progress=False)["timing"] for _ in range(repeat)]
+        best = min(runs, key=lambda r: r["stepping_s"])
+        n = round(best["simulated_s"] / dt)
+        out.append(Figure(f"real-time factor at {dt * 1e3:g} ms steps, best of {repeat}", best["real_time_factor"],
+                          "-", 0.05, section=sec))
+        out.append(Figure(f"wall time per {dt * 1e3:g} ms step", 1e6 * best["stepping_s"] / n, "us", section=sec))
+        out.append(Figure(f"initialisation at {dt * 1e3:g} ms (axle-height search + reset + static equilibrium), "
+                          f"best of {repeat}", min(r["initialise_s"] for r in runs), "s", section=sec))
+    first = cleat_scenario_json()
+    out += [Figure("`tire-fmu run` JSON, fresh process, 0.5 ms: real_time_factor", first["real_time_factor"], "-",
+                   section=sec),
+            Figure("`tire-fmu run` JSON: instantiate_s", first["instantiate_s"], "s", section=sec),
+            Figure("`tire-fmu run` JSON: initialise_s", first["initialise_s"], "s", section=sec)]
     return out
 
 
@@ -542,12 +568,13 @@ def cleat_figures(profile: bool = False) -> tuple[list[Figure], list[str]]:
 
     spec = load_scenario("cleat_0p4LI_30kmh")
     simulate_cleat(spec, "python", progress=False)          # warm-up (imports, caches)
-    runs = [simulate_cleat(spec, "python", progress=False) for _ in range(3)]
-    sim = min(runs, key=lambda r: r["wall_s"])
-    simulated = float(sim["traces"]["time"][-1])
-    sec = f"cleat 0.4 LI / 30 km/h, Python model (scenario run, 0.5 ms), {simulated:g} s simulated"
-    figures = [Figure("real-time factor (wall / simulated)", sim["wall_s"] / simulated, "-", section=sec),
-               Figure("wall time", sim["wall_s"], "s", section=sec)]
+    runs = [simulate_cleat(spec, "python", progress=False)["timing"] for _ in range(3)]
+    sim = min(runs, key=lambda r: r["stepping_s"])
+    sec = f"cleat 0.4 LI / 30 km/h, Python model (scenario run, 0.5 ms), {sim['simulated_s']:g} s simulated"
+    figures = [Figure("real-time factor (steps' wall time / simulated)", sim["real_time_factor"], "-", section=sec),
+               Figure("wall time of the steps", sim["stepping_s"], "s", section=sec),
+               Figure("initialisation (axle-height search + reset + static equilibrium)", sim["initialise_s"], "s",
+                      section=sec)]
     lines: list[str] = []
     if profile:
         pr = cProfile.Profile()
