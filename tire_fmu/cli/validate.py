@@ -31,6 +31,14 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="also run N communication steps and check RSS growth (e.g. 100000)")
     parser.add_argument("--memory-bound-mib", type=float, default=4.0,
                         help="allowed RSS growth after warm-up [MiB] (default 4)")
+    parser.add_argument("--parameters", metavar="SET", default=None,
+                        help="instead of the FMU checks: run the FMU's initialisation checks on a parameter set "
+                             "(a built-in name or a file) with the --set values, without an FMU; exit 1 with the "
+                             "FMU's message if fmi2ExitInitializationMode would return fmi2Error (libcosim aborts "
+                             "the process on that error: check a set before such a run)")
+    parser.add_argument("--set", dest="assignments", action="append", default=[], metavar="NAME=VALUE",
+                        help="with --parameters: a parameter or initial input as the master will set it "
+                             "(repeatable), e.g. --set k_bz=2e5 --set axle_z=0.31")
 
 
 def fmu_to_validate(arg: str | None) -> tuple[Path, str]:
@@ -62,6 +70,8 @@ def fmu_to_validate(arg: str | None) -> tuple[Path, str]:
 
 def cmd_validate(args: argparse.Namespace) -> int:
     """Entry point of ``tire-fmu validate``: one line per check, then the verdict; 0 only if every check passed."""
+    if args.parameters is not None or args.assignments:
+        return cmd_check_parameters(args)
     from ..simulation.validate import format_check, format_verdict, validate
 
     fmu, sentence = fmu_to_validate(args.fmu)
@@ -70,3 +80,19 @@ def cmd_validate(args: argparse.Namespace) -> int:
                        progress=lambda r: print(format_check(r), flush=True))
     print(format_verdict(results))
     return 0 if all(r.passed for r in results) else 1
+
+
+def cmd_check_parameters(args: argparse.Namespace) -> int:
+    """``tire-fmu validate --parameters SET [--set NAME=VALUE ...]``: 0 if the FMU would initialise, else 1."""
+    from ..parameters import DEFAULT_SET
+    from ..simulation.validate import check_parameters
+
+    assignments = {}
+    for item in args.assignments:
+        name, sep, value = item.partition("=")
+        if not sep or not name.strip():
+            raise ValueError(f"--set {item!r}: expected NAME=VALUE, e.g. --set k_bz=2e5")
+        assignments[name.strip()] = value.strip()
+    ok, message, _ = check_parameters(args.parameters or DEFAULT_SET, assignments)
+    print(f"{'OK' if ok else 'FAIL'}: {message}")
+    return 0 if ok else 1

@@ -652,3 +652,54 @@ def format_report(fmu_path: str | Path, results: list[CheckResult]) -> str:
     lines += [format_check(r, width) for r in results]
     lines += ["", format_verdict(results)]
     return "\n".join(lines)
+
+
+# ---- a parameter set checked before a run (issue 21: libcosim aborts on fmi2ExitInitializationMode's fmi2Error) ----
+def check_parameters(parameter_set: str, assignments: dict[str, str] | None = None) -> tuple[bool, str, dict]:
+    """Run the FMU's own initialisation on ``parameter_set`` with ``assignments``, without an FMU.
+
+    The checks are those of ``fmi2ExitInitializationMode`` (the FMU wraps the same
+    :class:`~tire_fmu.models.instance.TireInstance`, with FMI semantics: a value equal to its start value does
+    not override the set), so a set that passes here initialises in any master.
+
+    Args:
+        parameter_set: a built-in set's name or a parameter-set file, as the FMU's ``parameter_set``.
+        assignments: variable name -> value as text (``"2e5"``, ``"120"``, ``"preview"``): parameters and initial
+            inputs, as a master would set them before leaving initialisation mode.
+
+    Returns:
+        (ok, the FMU's message or a summary, the outputs of the static equilibrium [SI units]; empty if not ok).
+
+    Raises:
+        ValueError: an unknown variable (with the closest names), an output, or a value of the wrong type.
+    """
+    import difflib
+
+    from ..interface import ERROR, all_variables
+    from ..models.instance import TireInstance
+
+    messages: list[str] = []
+    instance = TireInstance(log=lambda status, text: messages.append(text) if status >= ERROR else None,
+                            start_keeps_set=True)
+    variables = all_variables()
+    values: dict[str, Any] = {"parameter_set": parameter_set}
+    for name, text in (assignments or {}).items():
+        var = variables.get(name)
+        if var is None:
+            close = difflib.get_close_matches(name, list(variables), n=3)
+            hint = f"; did you mean {', '.join(repr(c) for c in close)}?" if close else ""
+            raise ValueError(f"{name!r} is not a variable of the TireRing FMU{hint}")
+        if var.causality not in ("parameter", "input"):
+            raise ValueError(f"{name!r} is {var.causality!r}: only parameters and inputs can be set")
+        try:
+            values[name] = {"Real": float, "Integer": int, "String": str}[var.type](text)
+        except ValueError:
+            raise ValueError(f"{name} = {text!r}: not a {var.type} value") from None
+    for name, value in values.items():
+        instance.set(name, value)
+    instance.enter_initialisation()
+    if instance.exit_initialisation() != 0:
+        return False, messages[-1] if messages else instance.values["error_message"], {}
+    outputs = {name: instance.get(name) for name in OUTPUT_NAMES}
+    return True, (f"parameter set {parameter_set!r} with {len(values) - 1} assignment(s) initialises: static "
+                  f"Fz = {outputs['Fz']:.6g} N at axle_z = {instance.get('axle_z'):.6g} m"), outputs
