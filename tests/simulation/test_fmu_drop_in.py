@@ -293,17 +293,28 @@ def _readme_examples() -> list[str]:
     return re.findall(r"```python\n(.*?)```", section, flags=re.S)
 
 
-@pytest.mark.parametrize("index", [0, 1], ids=["fmpy", "libcosimpy"])
-def test_readme_use_the_fmu_examples_run(index, tire_fmu_path):
+@pytest.mark.parametrize("index", [0, 1, 2], ids=["fmpy", "libcosimpy", "initialisation_mode_search"])
+def test_readme_use_the_fmu_examples_run_from_any_folder(index, tire_fmu_path, tmp_path):
+    """README's examples as written, run in an empty folder (issue 21: they worked from the repository root only);
+    they find the FMU through the build cache that ``tire_fmu_path`` has filled."""
+    import tire_fmu
+
     examples = _readme_examples()
-    assert len(examples) == 2
+    assert len(examples) == 3
     if index == 1:
         pytest.importorskip("libcosimpy")
-    proc = run_python(examples[index].replace("dist/TireRing.fmu", str(tire_fmu_path)))
+    proc = subprocess.run([sys.executable, "-c", examples[index]], capture_output=True, text=True, cwd=tmp_path,
+                          timeout=HANG_TIMEOUT_S)
     assert proc.returncode == 0, proc.stdout[-2000:] + proc.stderr[-3000:]
+    axle_z = float(proc.stdout.split("axle_z = ")[1].split()[0])
     fz = float(proc.stdout.split("Fz = ")[1].split()[0])
-    # both examples: axle 0.31 m, 30 km/h, 50 steps of 1 ms on the default mesh, printed to 1 N
-    assert fz == pytest.approx(python_fz(50, 0.31, 30 / 3.6, {}), abs=0.5)
+    # every example: the height of the 4000 N equilibrium at 30 km/h (printed to 0.1 mm; the third searches it
+    # through the FMU's initial unknowns), then 50 steps of 1 ms at it on the default mesh, Fz printed to 1 N
+    z = tire_fmu.axle_height_for_load(4000.0, speed=30 / 3.6)
+    assert axle_z == pytest.approx(z, abs=5e-5)
+    assert fz == pytest.approx(python_fz(50, z, 30 / 3.6, {}), abs=0.5)
+    # steady rolling keeps the static equilibrium's force: the example reaches the load it asked for
+    assert fz == pytest.approx(4000.0, abs=0.5)
 
 
 def test_two_instances_in_two_threads_equal_each_alone(tire_fmu_path):
