@@ -9,6 +9,10 @@
   (``tire_slave.py`` as ``fmu_slave.py``) and the state format (``fmu_state.py``), their absolute imports
   made relative; ``resources/fmu_bootstrap.py`` and ``resources/fmu_runtime.json`` (GUID, package, host
   requirements, parameter set);
+- ``resources/numba_cache/<digest>/``: the numba compile cache of that renamed package, compiled here by
+  :mod:`fmu_build.warm_kernels` (every kernel specialisation a master can reach), which the bootstrap copies into
+  the user's cache on first use, so that a fresh process on a host like the build machine compiles nothing
+  (:func:`_carried_compile_cache`);
 - ``modelDescription.xml``: written by pythonfmu from :mod:`fmu_build.tire_ring_description` and completed
   by :mod:`fmu_build.model_description` (units, ranges, ModelStructure, log categories, content GUID).
 
@@ -44,6 +48,11 @@ from .model_description import BuildError, postprocess_model_description
 HERE = Path(__file__).resolve().parent
 NATIVE_SOURCE = HERE / "native" / "fmi2_python.c"
 BOOTSTRAP = HERE / "native" / "fmu_bootstrap.py"
+WARM_KERNELS = HERE / "warm_kernels.py"
+
+#: Where the FMU carries its compile cache (under resources/), and the module of the package that seeds from it.
+CARRIED_CACHE = "numba_cache"
+SEED_MODULE = "physics._jit"
 
 #: model identifier -> (entry script or description module, (package, parts of it embedded in resources/),
 #: extra files).  The FMU carries only what it runs: the interface, the parameter sets, the physics and the
@@ -100,14 +109,14 @@ def source_hash(model: str = "TireRing", parameter_set: str | None = None) -> st
     parts = [("script", script), ("build", Path(__file__).resolve()),
              ("model_description", HERE / "model_description.py")]
     if model == "TireRing":
-        parts += [("native", NATIVE_SOURCE), ("bootstrap", BOOTSTRAP)]
+        parts += [("native", NATIVE_SOURCE), ("bootstrap", BOOTSTRAP), ("warm_kernels", WARM_KERNELS)]
     parts += [(arc, path) for arc, path in _embedded_files(model)]
     for arc, path in parts:
         digest.update(arc.encode() + b"\0" + path.read_bytes() + b"\0")
     digest.update(pythonfmu.__version__.encode())
     if model == "TireRing":
         digest.update(f"parameter_set={parameter_set or ''}\0compiler={_compiler_id()}\0"
-                      f"win64={shutil.which(WIN64_COMPILER) or ''}\0".encode())
+                      f"win64={shutil.which(WIN64_COMPILER) or ''}\0{_compile_host()}\0".encode())
     else:
         for binary in sorted((Path(pythonfmu.__file__).parent / "resources" / "binaries").rglob("*")):
             if binary.is_file():
@@ -122,6 +131,91 @@ def fmu_file_name(model: str = "TireRing", parameter_set: str | None = None) -> 
     if model == "TireRing" and parameter_set and parameter_set != DEFAULT_SET:
         return f"{model}_{parameter_set}.fmu"
     return f"{model}.fmu"
+
+
+# ---- the compile cache the FMU carries ------------------------------------------------------------------------
+def _compile_host() -> str:
+    """What numba's cached code depends on besides the sources: numba, llvmlite, numpy, Python and the CPU (numba's
+    index refuses entries of another numba version, CPU name or feature set; the file names carry the Python)."""
+    try:
+        import llvmlite
+        import llvmlite.binding as ll
+        import numba
+        import numpy
+
+        cpu = os.environ.get("NUMBA_CPU_NAME") or ll.get_host_cpu_name()
+        features = os.environ.get("NUMBA_CPU_FEATURES") or ll.get_host_cpu_features().flatten()
+        return (f"numba={numba.__version__} llvmlite={llvmlite.__version__} numpy={numpy.__version__} "
+                f"python={sys.implementation.cache_tag} {sys.version} cpu={cpu} {features}")
+    except Exception as exc:  # noqa: BLE001 - no numba: the warm-up will say so
+        return f"no numba ({type(exc).__name__})"
+
+
+def _carried_compile_cache(entries: dict[str, bytes], runtime: dict, quiet: bool) -> dict[str, bytes]:
+    """The archive entries ``resources/numba_cache/<digest>/*`` of the FMU's package, compiled by
+    :mod:`fmu_build.warm_kernels` in a subprocess on the staged resources (an empty temporary cache root).
+
+    The result is kept in ``<numba cache root>/carried/<key>/`` (:func:`tire_fmu.physics._jit.cache_root`), keyed
+    by the staged code, the warm-up and :func:`_compile_host`: rebuilding the same sources on the same host reuses
+    it (the warm-up compiles every kernel: 35-97 s on the 2-core build machine) and gives the same bytes.  The
+    warm-up runs on the default parameter set whatever the build's set: kernels are specialised on argument types,
+    not values, so every set's FMU carries the same cache.
+
+    Raises:
+        BuildError: the warm-up failed (its output is in the message).
+    """
+    from tire_fmu.parameters import DEFAULT_SET
+    from tire_fmu.physics._jit import cache_root
+
+    staged = {name: data for name, data in entries.items() if name.startswith("resources/")}
+    staged["resources/fmu_runtime.json"] = _runtime_json({**runtime, "guid": "", "parameter_set": DEFAULT_SET})
+    key = hashlib.sha256(WARM_KERNELS.read_bytes() + b"\0" + _compile_host().encode() + b"\0")
+    for name in sorted(staged):
+        key.update(name.encode() + b"\0" + hashlib.sha256(staged[name]).digest())
+    store = cache_root() / "carried" / f"{runtime['package']}-{key.hexdigest()[:16]}"
+    if not store.is_dir():
+        try:                                        # the cache is written next to the store: renamed into it
+            store.parent.mkdir(parents=True, exist_ok=True)
+            work = Path(tempfile.mkdtemp(prefix=".warm-", dir=store.parent))
+        except OSError:                             # unwritable cache root: compile for this build only
+            work = Path(tempfile.mkdtemp(prefix="tire_fmu_warm_"))
+        try:
+            for name, data in staged.items():
+                dest = work / name
+                dest.parent.mkdir(parents=True, exist_ok=True)
+                dest.write_bytes(data)
+            out = work / "cache"
+            env = {k: v for k, v in os.environ.items() if k not in ("NUMBA_DISABLE_JIT", "NUMBA_CACHE_DIR")}
+            env.update(TIRE_FMU_NUMBA_CACHE=str(out), PYTHONHASHSEED="0")
+            if not quiet:
+                print(f"[build] TireRing: compiling the kernels of {runtime['package']} for the FMU's compile cache "
+                      "(once per source version and host: about a minute)", file=sys.stderr)
+            try:
+                proc = subprocess.run([sys.executable, str(WARM_KERNELS), str(work / "resources")], cwd=work,
+                                      env=env, capture_output=True, text=True, timeout=1800)
+            except subprocess.TimeoutExpired as exc:
+                raise BuildError(f"compiling the kernels ({WARM_KERNELS.name}) took more than {exc.timeout:g} s") from None
+            if proc.returncode != 0 or not out.is_dir():
+                raise BuildError(f"compiling the kernels for the FMU's compile cache ({WARM_KERNELS.name}) failed "
+                                 f"(exit {proc.returncode}):\n{proc.stderr[-4000:]}")
+            report = json.loads(proc.stdout.strip().splitlines()[-1])
+            if not report.get("annotations_left_out") and not quiet:
+                print("[build] TireRing: this numba's cache files keep their type annotations (paths, addresses): "
+                      "two builds will not give identical bytes", file=sys.stderr)
+            try:                                    # publish complete or not at all (concurrent builders)
+                os.rename(out, store)
+            except OSError:
+                if not store.is_dir():              # not publishable: use this build's files once
+                    return _cache_entries(out)
+        finally:
+            shutil.rmtree(work, ignore_errors=True)
+    return _cache_entries(store)
+
+
+def _cache_entries(root: Path) -> dict[str, bytes]:
+    """``resources/numba_cache/<digest>/<file>`` -> bytes of the cache files under ``root`` (one digest folder)."""
+    return {f"resources/{CARRIED_CACHE}/{path.relative_to(root).as_posix()}": path.read_bytes()
+            for path in sorted(root.rglob("*")) if path.is_file() and path.suffix in (".nbi", ".nbc")}
 
 
 # ---- the native FMI layer ------------------------------------------------------------------------------------
@@ -246,7 +340,7 @@ def _write_zip(path: Path, entries: dict[str, bytes]) -> None:
 # ---- build ----------------------------------------------------------------------------------------------------
 def build_fmu(out_dir: str | Path = "dist", model: str = "TireRing", *,
               probe: Callable[[Path], tuple[bool, str]], quiet: bool = False,
-              parameter_set: str | None = None) -> Path:
+              parameter_set: str | None = None, compile_cache: bool = True) -> Path:
     """Build ``<out_dir>/<model>.fmu`` (``TireRing_<set>.fmu`` for another parameter set) and return its path.
 
     Args:
@@ -259,6 +353,8 @@ def build_fmu(out_dir: str | Path = "dist", model: str = "TireRing", *,
         quiet: do not print the capability probe result.
         parameter_set: TireRing only: the built-in parameter set whose values are the parameters' start values
             (default: :data:`tire_fmu.parameters.DEFAULT_SET`).
+        compile_cache: TireRing only: carry the compiled kernels (``resources/numba_cache``, see
+            :func:`_carried_compile_cache`); False builds the FMU without them (its first use then compiles).
 
     Raises:
         BuildError: unknown model or parameter set, missing unit/description, no C compiler, pythonfmu failure.
@@ -268,7 +364,7 @@ def build_fmu(out_dir: str | Path = "dist", model: str = "TireRing", *,
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     if model == "TireRing":
-        entries, xml, metadata, finish = _tire_ring_entries(parameter_set)
+        entries, xml, metadata, finish = _tire_ring_entries(parameter_set, compile_cache, quiet)
     else:
         if parameter_set:
             raise BuildError("--parameter-set applies to TireRing only")
@@ -296,7 +392,7 @@ def build_fmu(out_dir: str | Path = "dist", model: str = "TireRing", *,
     return target
 
 
-def _tire_ring_entries(parameter_set: str | None):
+def _tire_ring_entries(parameter_set: str | None, compile_cache: bool = True, quiet: bool = False):
     """Archive entries (without modelDescription.xml), raw description, metadata and the GUID step of TireRing."""
     from tire_fmu.parameters import BUILTIN_SETS, DEFAULT_SET
 
@@ -325,12 +421,16 @@ def _tire_ring_entries(parameter_set: str | None):
     runtime = {"format": 1, "model_identifier": "TireRing", "guid": "", "package": package,
                "slave_module": "fmu_slave", "model": "coupled", "parameter_set": chosen,
                "requires": list(HOST_REQUIREMENTS), "python": ">=3.10"}
+    if compile_cache:
+        runtime["compile_cache"] = {"path": CARRIED_CACHE, "module": SEED_MODULE}
     entries["resources/fmu_runtime.json"] = _runtime_json(runtime)
     with tempfile.TemporaryDirectory(prefix="tire_fmu_build_") as tmp:
         entries["binaries/linux64/TireRing.so"] = compile_native("TireRing", Path(tmp))
         dll = compile_native_win64("TireRing", Path(tmp))
         if dll is not None:
             entries["binaries/win64/TireRing.dll"] = dll
+    if compile_cache:
+        entries.update(_carried_compile_cache(entries, runtime, quiet))
 
     slave = TireRing(parameter_set=chosen)
     options = {"needsExecutionTool": True, "canHandleVariableCommunicationStepSize": True,

@@ -10,6 +10,8 @@ its library and calls :func:`instantiate` for every ``fmi2Instantiate``.  It
 - imports the FMU's package under its per-build name (``tire_fmu_<hash>``): two different builds loaded
   in one process each run their own code, and a second load of the same build reuses the modules already
   imported, which read no file after import, so the first extraction folder may have been deleted;
+- seeds the user's compile cache from the one the FMU carries (``resources/numba_cache``, compiled by the build
+  for this package), before any kernel runs (:func:`_seed_compile_cache`);
 - pins scipy's ``_uarray`` statics against a double release at the exit of a C host
   (:func:`_pin_scipy_uarray_statics`).
 
@@ -72,8 +74,26 @@ def _requirements_message(model, requires, problems):
             f"PYTHONPATH at a site-packages that has them.")
 
 
-def _import_package(resources, package):
-    """Import the FMU's package ``package`` from ``resources/<package>`` (or reuse it), and all its modules."""
+def _seed_compile_cache(resources, package, cache):
+    """Seed the user's numba cache from the FMU's carried one: ``cache`` is ``fmu_runtime.json``'s
+    ``compile_cache`` entry, ``{"path": folder under resources/, "module": the package's module with seed_cache}``.
+
+    Why here: the kernels compile (35-97 s) or load at their first call, during instantiation and initialisation;
+    the entries must be in place before that.  A cache is only an optimisation, so nothing here fails
+    instantiation: on any problem numba compiles as it would without it.
+    """
+    if not cache:
+        return
+    try:
+        module = importlib.import_module(package + "." + cache["module"])
+        module.seed_cache(os.path.join(resources, cache["path"]))
+    except Exception:  # noqa: BLE001 - e.g. an unreadable folder; the kernels then compile
+        pass
+
+
+def _import_package(resources, package, cache=None):
+    """Import the FMU's package ``package`` from ``resources/<package>`` (or reuse it), and all its modules;
+    seed the compile cache (``cache``: see :func:`_seed_compile_cache`) when the package is imported."""
     directory = os.path.join(resources, package)
     module = sys.modules.get(package)
     if module is None:
@@ -83,6 +103,7 @@ def _import_package(resources, package):
         sys.modules[package] = module
         try:
             spec.loader.exec_module(module)
+            _seed_compile_cache(resources, package, cache)
             # Import every module now: a lazy import inside a function would otherwise read a file later,
             # from a folder the master may have deleted by then.
             for root, dirs, files in os.walk(directory):
@@ -165,7 +186,7 @@ def instantiate(resources, guid, instance_name, logging_on, visible):
         problems = _missing_requirements(config.get("requires", []))
         if problems:
             return None, _requirements_message(model, config.get("requires", []), problems)
-        _import_package(resources, config["package"])
+        _import_package(resources, config["package"], config.get("compile_cache"))
         _pin_scipy_uarray_statics()
         slave_module = importlib.import_module(config["package"] + "." + config["slave_module"])
         slave = slave_module.create_slave(instance_name, resources, config, bool(logging_on))

@@ -62,3 +62,49 @@ def test_a_moved_package_loads_the_compiled_kernels_and_a_renamed_one_compiles_i
     f.write_text(f.read_text() + "\n# edited\n")
     third = _probe(tmp_path / "b", "tire_copy", cache, solve=False)
     assert third["path"] != first["path"]
+
+
+# ---- seeding the cache from the one an FMU carries (issue 21: first use fast) ------------------------------------
+def _carried(tmp_path: Path) -> Path:
+    """A carried cache for this package's digest: two functions, one with two specialisations."""
+    from tire_fmu.physics import _jit
+
+    carried = tmp_path / "numba_cache"
+    folder = carried / _jit.package_digest()
+    folder.mkdir(parents=True)
+    for name, data in {"tread.f-10.py311.nbi": b"index f", "tread.f-10.py311.1.nbc": b"f1",
+                       "tread.f-10.py311.2.nbc": b"f2", "road.g-20.py311.nbi": b"index g",
+                       "road.g-20.py311.1.nbc": b"g1"}.items():
+        (folder / name).write_bytes(data)
+    return carried
+
+
+def test_seed_cache_copies_missing_entries_and_keeps_the_users_own(tmp_path, monkeypatch):
+    from tire_fmu.physics import _jit
+
+    carried = _carried(tmp_path)
+    monkeypatch.setenv("TIRE_FMU_NUMBA_CACHE", str(tmp_path / "root"))
+    target = tmp_path / "root" / _jit.package_digest()
+    target.mkdir(parents=True)
+    (target / "road.g-20.py311.nbi").write_bytes(b"the user's index")          # compiled here: never replaced
+    (target / "road.g-20.py311.1.nbc").write_bytes(b"the user's data")
+    assert _jit.seed_cache(carried) == 3                                        # f's index and its two data files
+    assert {p.name: p.read_bytes() for p in target.iterdir()} == {
+        "tread.f-10.py311.nbi": b"index f", "tread.f-10.py311.1.nbc": b"f1", "tread.f-10.py311.2.nbc": b"f2",
+        "road.g-20.py311.nbi": b"the user's index", "road.g-20.py311.1.nbc": b"the user's data"}
+    assert _jit.seed_cache(carried) == 0                                        # seeded once; no temporary left
+
+
+def test_seed_cache_of_another_build_or_into_an_unwritable_root_does_nothing(tmp_path, monkeypatch):
+    from tire_fmu.physics import _jit
+
+    carried = _carried(tmp_path)
+    (tmp_path / "file").write_text("not a folder")
+    monkeypatch.setenv("TIRE_FMU_NUMBA_CACHE", str(tmp_path / "file" / "root"))  # cannot be created
+    assert _jit.seed_cache(carried) == 0
+    monkeypatch.setenv("TIRE_FMU_NUMBA_CACHE", str(tmp_path / "root"))
+    other = tmp_path / "other"
+    other.mkdir()
+    (carried / _jit.package_digest()).rename(other / "0123456789abcdef0123")      # another build's entries
+    assert _jit.seed_cache(other) == 0 and not (tmp_path / "root").exists()     # not this package's digest
+    assert _jit.seed_cache(tmp_path / "missing") == 0

@@ -102,9 +102,116 @@ def test_archive_layout(tire_fmu_path):
         assert f"resources/{package}/parameters/data/thesis_205_55R16_identified.toml" in names
         assert not [n for n in names if "__pycache__" in n or n.endswith(".pyc")]
         assert not [n for n in names if n.startswith("resources/tire_fmu/") or "pythonfmu" in n]
+        # the compile cache of this very package (issue 21): one folder, named by the digest its _jit computes
+        assert runtime["compile_cache"] == {"path": "numba_cache", "module": "physics._jit"}
+        carried = [n for n in names if n.startswith("resources/numba_cache/")]
+        digests = {n.split("/")[2] for n in carried}
+        assert len(digests) == 1 and digests == {_kernel_digest(zf, package)}
+        assert any("/ring_step.step_kernel-" in n and n.endswith(".nbi") for n in carried)  # the model's step
+        assert all(n.endswith((".nbi", ".nbc")) for n in carried)
         slave = zf.read(f"resources/{package}/fmu_slave.py").decode()
         assert "from .interface import" in slave and "from .fmu_state import" in slave
         assert "tire_fmu." not in "".join(line for line in slave.splitlines(True) if line.startswith("from"))
+
+
+def _kernel_digest(zf: zipfile.ZipFile, package: str) -> str:
+    """The cache digest the FMU's package computes (``_jit._kernel_hash`` of its kernel files and its name)."""
+    from tire_fmu.physics._jit import KERNEL_FILES
+
+    digest = hashlib.sha256(f"{package}.physics".encode() + b"\0")
+    for name in KERNEL_FILES:
+        digest.update(name.encode() + b"\0" + zf.read(f"resources/{package}/physics/{name}") + b"\0")
+    return digest.hexdigest()[:20]
+
+
+FRESH = r"""
+import json, os, sys, tempfile
+from fmpy import extract, read_model_description
+from fmpy.fmi2 import FMU2Slave
+import numba.core.registry as registry
+md = read_model_description(sys.argv[1])
+unzip = str(extract(sys.argv[1], unzipdir=tempfile.mkdtemp()))
+vr = {v.name: v.valueReference for v in md.modelVariables}
+fmu = FMU2Slave(guid=md.guid, unzipDirectory=unzip, modelIdentifier="TireRing", instanceName="fresh")
+fmu.instantiate()
+fmu.setupExperiment(startTime=0.0)
+fmu.enterInitializationMode()
+fmu.setReal([vr["axle_z"], vr["speed"]], [0.30, 8.0])
+fmu.exitInitializationMode()
+for k in range(5):
+    fmu.doStep(currentCommunicationPoint=k * 1e-3, communicationStepSize=1e-3)
+fz = fmu.getReal([vr["Fz"]])[0]
+package = json.load(open(os.path.join(unzip, "resources", "fmu_runtime.json")))["package"]
+ds = {id(o): o for n, m in list(sys.modules.items()) if n.startswith(package + ".")
+      for o in vars(m).values() if isinstance(o, registry.CPUDispatcher)}.values()
+fmu.terminate()
+fmu.freeInstance()
+print(json.dumps({"Fz": fz, "hits": sum(sum(d.stats.cache_hits.values()) for d in ds),
+                  "misses": sum(sum(d.stats.cache_misses.values()) for d in ds)}))
+"""
+
+
+def test_a_fresh_process_with_empty_caches_compiles_nothing(tire_fmu_path, tmp_path):
+    """First use (issue 21): the FMU seeds the empty user cache from the one it carries, and numba loads every
+    kernel the first steps need from it -- no compilation (which takes 35-97 s), whatever the machine's load."""
+    import os
+    import subprocess
+    import sys
+
+    env = {k: v for k, v in os.environ.items() if k not in ("TIRE_FMU_NUMBA_CACHE", "NUMBA_DISABLE_JIT")}
+    env.update(HOME=str(tmp_path / "home"), XDG_CACHE_HOME=str(tmp_path / "xdg"),
+               TIRE_FMU_CACHE=str(tmp_path / "cache"))
+    p = subprocess.run([sys.executable, "-c", FRESH, str(tire_fmu_path)], env=env, capture_output=True, text=True,
+                       timeout=600)
+    assert p.returncode == 0, p.stderr[-3000:]
+    out = json.loads(p.stdout.strip().splitlines()[-1])
+    assert out["misses"] == 0 and out["hits"] >= 5, out        # loaded: the kernels Python calls (8), none compiled
+    assert 5000 < out["Fz"] < 9000, out
+    with zipfile.ZipFile(tire_fmu_path) as zf:
+        carried = {n.split("/", 2)[2] for n in zf.namelist() if n.startswith("resources/numba_cache/")}
+    seeded = {p.relative_to(tmp_path / "cache" / "numba").as_posix() for p in (tmp_path / "cache" / "numba").rglob("*")
+              if p.is_file()}
+    assert seeded == carried                     # nothing compiled or added beside the carried entries
+
+
+CACHED_KERNEL = r"""
+import sys
+sys.path.insert(0, sys.argv[1])
+if sys.argv[2] == "blank":
+    sys.path.insert(0, sys.argv[3])
+    from warm_kernels import _without_type_annotations
+    assert _without_type_annotations()
+import numpy as np
+import kern
+kern.f(np.arange(5.0), 2.5)
+"""
+
+
+@pytest.mark.slow
+def test_the_carried_cache_files_do_not_depend_on_the_build_folder(tmp_path):
+    """Reproducible builds: numba's cache files hold the type annotation (a text of the typed IR with the source
+    path and memory addresses of ``repr``s); the build's warm-up leaves it out, so the files of the same code
+    compiled in two folders (two builds' temporary folders) are byte-identical."""
+    import os
+    import subprocess
+    import sys
+
+    from fmu_build.build import WARM_KERNELS
+
+    source = "import numba, numpy as np\n@numba.njit(cache=True)\ndef f(a, x):\n    return np.searchsorted(a, x)\n"
+
+    def compiled(folder, mode):
+        folder.mkdir(parents=True)
+        (folder / "kern.py").write_text(source)
+        subprocess.run([sys.executable, "-c", CACHED_KERNEL, str(folder), mode, str(WARM_KERNELS.parent)],
+                       check=True, timeout=300, env={**os.environ, "PYTHONHASHSEED": "0"})
+        # the data files (numba's own index holds the source file's modification time; the FMU's does not)
+        return {p.name: p.read_bytes() for p in sorted((folder / "__pycache__").glob("kern.f-*.nbc"))}
+
+    plain = compiled(tmp_path / "a", "plain"), compiled(tmp_path / "bb", "plain")
+    blank = compiled(tmp_path / "c", "blank"), compiled(tmp_path / "dd", "blank")
+    assert plain[0] != plain[1]                  # the annotation holds the folder
+    assert blank[0] == blank[1] and len(blank[0]) == 1
 
 
 def test_failed_state_probe_declares_no_state_support(tmp_path):

@@ -22,6 +22,13 @@ loaded, so a renamed package needs entries of its own).  The same sources under 
 path -- every extraction of one FMU build -- hit the same entries, and an edited source never loads stale code.  numba's index also checks the file hash, the bytecode, the
 numba version, the CPU and the Python version.  An unwritable root falls back to numba's own locators.
 Directories of older sources are left in the root (a few MB each; delete the root to clean up).
+
+Seeding (issue 21: first use fast): compiling every kernel takes 35-97 s on the 2-core build machine, so the FMU
+build compiles them once for the FMU's own package (``fmu_build/warm_kernels.py``) and the FMU carries that cache
+(``resources/numba_cache/<digest>/``).  :func:`seed_cache`, called by the FMU's bootstrap before any kernel runs,
+copies the carried entries that the user's root lacks into it; numba then loads them like entries it wrote
+itself.  Its index checks still apply, so on a host with another numba, Python or CPU the seeded entries are
+simply not used, and numba compiles (and adds its own specialisations to the same index files).
 """
 
 from __future__ import annotations
@@ -49,6 +56,63 @@ def cache_root() -> Path:
     if env:
         return Path(env) / "numba"
     return Path(os.environ.get("XDG_CACHE_HOME", Path.home() / ".cache")) / "tire-fmu" / "numba"
+
+
+def package_digest() -> str:
+    """The cache directory name of this package's kernels (the key of :class:`_ContentCacheLocator`)."""
+    return _kernel_hash(_HERE, __name__.rpartition(".")[0])
+
+
+def _place(tmp: Path, final: Path) -> bool:
+    """Move the complete file ``tmp`` to ``final`` unless ``final`` exists (atomic: a reader sees no file or the
+    whole file, and an entry that numba or another process wrote first is never replaced); False if it existed."""
+    try:
+        os.link(tmp, final)                      # fails if final exists: no clobbering, no race
+        return True
+    except FileExistsError:
+        return False
+    except OSError:                              # no hard links on this file system: rename if still absent
+        if final.exists():
+            return False
+        os.replace(tmp, final)
+        return True
+    finally:
+        tmp.unlink(missing_ok=True)
+
+
+def seed_cache(carried: str | os.PathLike) -> int:
+    """Copy the compile-cache entries carried in ``carried/<digest>/`` (an FMU's ``resources/numba_cache``) that
+    this package's directory of :func:`cache_root` lacks; return the number of files copied.
+
+    An entry is a function's index (``.nbi``) with its data files (``.nbc``).  The data files go first and the
+    index last, each written to a temporary name and then linked into place, so a process loading the cache at the
+    same time sees either no index (and compiles, as without seeding) or a complete entry.  A function whose
+    index is already there is left alone: it is the user's own, possibly with more specialisations or entries
+    of another host.  Nothing carried for this digest (another build's cache), or an unwritable root: 0, and
+    numba compiles as without seeding.  Never raises.
+    """
+    source = Path(carried) / package_digest()
+    try:
+        indexes = sorted(source.glob("*.nbi"))
+        if not indexes:
+            return 0
+        target = cache_root() / source.name
+        target.mkdir(parents=True, exist_ok=True)
+        copied = 0
+        for index in indexes:
+            if (target / index.name).exists():
+                continue
+            stem = index.name[:-len("nbi")]
+            for path in [*sorted(source.glob(stem + "*.nbc")), index]:
+                final = target / path.name
+                if final.exists():
+                    continue
+                tmp = target / f".{path.name}.{os.getpid()}.seed"
+                tmp.write_bytes(path.read_bytes())
+                copied += _place(tmp, final)
+        return copied
+    except OSError:                               # unwritable or full: numba compiles
+        return 0
 
 
 def _kernel_hash(folder: Path, package: str) -> str:

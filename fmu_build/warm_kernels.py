@@ -1,0 +1,145 @@
+"""Compile the FMU's kernels at build time, in the FMU's own renamed package (run by :mod:`fmu_build.build`).
+
+Usage: ``python warm_kernels.py RESOURCES`` in a subprocess whose ``TIRE_FMU_NUMBA_CACHE`` is the (empty) folder
+the compiled kernels go to.  ``RESOURCES`` is the staged ``resources/`` folder of the FMU being built: its
+``fmu_bootstrap.py`` loads the renamed package (``tire_fmu_<hash>``) exactly as in a master, and the slave of one
+instance is driven through :data:`SCENARIOS` -- initialisation and steps on each kind of road and contact the
+interface offers -- so that every specialisation of every kernel a master can reach is compiled and written to the
+cache (numba compiles one specialisation per argument-type signature, and each route of the model calls the
+kernels with its own).  The build then carries that cache in the FMU (``resources/numba_cache/``), and the
+bootstrap seeds the user's cache from it (:func:`tire_fmu.physics._jit.seed_cache`).
+
+Reproducible bytes: the order of the scenarios is fixed (numba numbers the specialisations of a function, and
+the unique names in their code, in the order they are compiled), the build runs this with ``PYTHONHASHSEED=0``,
+and :func:`_without_type_annotations` leaves out of each cache file the type annotation numba stores for
+``inspect_types()`` -- a text dump of the typed IR that holds the source file's path (a temporary folder of the
+build) and ``repr``s with memory addresses (``<function searchsorted at 0x7ff83b32c540>``), the only bytes in
+which two builds' cache files differ (measured: 31 of 135 files by addresses, all by the path).  Loading the
+code does not use it.  It prints one JSON line: the scenarios, the number of specialisations compiled and
+whether the annotations were left out.  It runs no master and imports no fmpy: the FMI layer adds no kernels.
+"""
+
+from __future__ import annotations
+
+import importlib.util
+import json
+import math
+import os
+import sys
+
+# Scenarios: (string parameters, real parameters, initial inputs, steps, communication step [s], input function of
+# the step index -> {input: value} or None).  Roads start 0.3 m ahead so that the footprint meets them
+# within the steps (8 m/s, 1 ms: 8 mm per step).
+_BASE = {"axle_z": 0.30, "speed": 8.0}
+SCENARIOS = (
+    ("flat", {}, {}, _BASE, 300, 1e-3, None),
+    ("flat, half-ms steps, varying inputs", {}, {}, _BASE, 200, 5e-4,
+     lambda k: {"axle_z": 0.30 + 0.002 * math.sin(0.05 * k), "axle_x": 1e-4 * k, "drive_torque": 50.0,
+                "road_height": 0.001 * math.sin(0.02 * k)}),
+    ("at rest", {}, {}, {"axle_z": 0.30, "speed": 0.0}, 50, 1e-3, None),
+    ("random road", {"road_profile": "random:rms=0.004,seed=1"}, {}, _BASE, 150, 1e-3, None),
+    ("rectangular cleat", {"road_profile": "rectangular_cleat:height=0.01,width=0.02,position=0.3"}, {}, _BASE,
+     120, 1e-3, None),
+    ("trapezoidal cleat", {"road_profile": "trapezoidal_cleat:height=0.01,top_width=0.02,ramp_length=0.01,"
+                                            "position=0.3"}, {}, _BASE, 120, 1e-3, None),
+    ("half-round cleat", {"road_profile": "half_round_cleat:radius=0.01,centre=0.3"}, {}, _BASE, 120, 1e-3, None),
+    ("step", {"road_profile": "step:height=0.005,position=0.3"}, {}, _BASE, 120, 1e-3, None),
+    ("pothole", {"road_profile": "pothole:depth=0.005,length=0.05,position=0.3"}, {}, _BASE, 120, 1e-3, None),
+    ("preview road height", {"road_height_mode": "preview"}, {"preview_distance": 0.2}, _BASE, 150, 1e-3,
+     lambda k: {"road_height": 0.003 * math.sin(0.05 * k)}),
+    ("run-out", {"rro_profile": "harmonics:1=0.0005@0,2=0.0002@30"}, {}, _BASE, 120, 1e-3, None),
+    ("drum with run-out", {"rro_profile": "harmonics:1=0.0005@0"}, {"drum_radius": 0.854}, _BASE, 120, 1e-3,
+     None),
+    ("drum", {}, {"drum_radius": 0.854}, _BASE, 100, 1e-3, None),
+    ("single-point contact", {"contact_mode": "single_point"}, {}, _BASE, 100, 1e-3,
+     lambda k: {"road_height": 0.002 * math.sin(0.05 * k)}),
+)
+
+
+def _without_type_annotations() -> bool:
+    """Make numba store an empty type annotation in the cache files this process writes (see the module docstring);
+    False if this numba's compile result has another layout (the files are then written as numba writes them)."""
+    try:
+        from numba.core.compiler import CompileResult
+    except ImportError:                          # pragma: no cover - another numba layout
+        return False
+    reduce = getattr(CompileResult, "_reduce", None)
+    if reduce is None:                           # pragma: no cover
+        return False
+
+    def _reduce(self):
+        parts = reduce(self)
+        # numba 0.60-0.68: (libdata, fndesc, environment, signature, objectmode, lifted, typeann, reload_init,
+        # referenced_envs); the annotation is the str of the TypeAnnotation, "# File: <path>" first
+        if len(parts) == 9 and isinstance(parts[6], str) and parts[6].startswith("# File:"):
+            parts = (*parts[:6], "", *parts[7:])
+        return parts
+
+    CompileResult._reduce = _reduce
+    return True
+
+
+def _load_bootstrap(resources: str):
+    spec = importlib.util.spec_from_file_location("_tire_fmu_warm_bootstrap", os.path.join(resources, "fmu_bootstrap.py"))
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def _specialisations(package: str) -> int:
+    import numba.core.registry as registry
+
+    seen = {}
+    for name, module in list(sys.modules.items()):
+        if name.startswith(package + "."):
+            for obj in vars(module).values():
+                if isinstance(obj, registry.CPUDispatcher):
+                    seen[id(obj)] = len(obj.overloads)
+    return sum(seen.values())
+
+
+def warm(resources: str) -> dict:
+    """Drive one slave of the staged FMU through :data:`SCENARIOS`; raise on any status but OK."""
+    with open(os.path.join(resources, "fmu_runtime.json"), encoding="utf-8") as fh:
+        config = json.load(fh)
+    blank = _without_type_annotations()
+    boot = _load_bootstrap(resources)
+    slave, why = boot.instantiate(resources, config["guid"], "warm_kernels", False, False)
+    if slave is None:
+        raise RuntimeError(f"the staged FMU does not instantiate: {why}")
+    vr = {v.name: k for k, v in enumerate(slave.variables)}
+
+    def check(status, what):
+        if status != 0:
+            text = "; ".join(m for _, _, m in slave.messages[-3:])
+            raise RuntimeError(f"warm-up {what}: status {status}: {text}")
+        slave.messages.clear()
+
+    for name, strings, reals, start, steps, dt, inputs in SCENARIOS:
+        check(slave.reset(), f"{name}: reset")
+        check(slave.setup_experiment(0.0, None, None), f"{name}: setup")
+        check(slave.enter_initialization_mode(), f"{name}: enter initialisation")
+        if strings:
+            check(slave.set_string(tuple(vr[k] for k in strings), list(strings.values())), f"{name}: strings")
+        values = {**reals, **start}
+        check(slave.set_real(tuple(vr[k] for k in values), list(values.values())), f"{name}: reals")
+        check(slave.exit_initialization_mode(), f"{name}: exit initialisation")
+        t = 0.0
+        for k in range(steps):
+            if inputs is not None:
+                u = inputs(k)
+                check(slave.set_real(tuple(vr[n] for n in u), list(u.values())), f"{name}: inputs")
+            check(slave.do_step(t, dt, True), f"{name}: step {k}")
+            t += dt
+        if name == "flat":          # the FMU state round trip of a master (fmi2GetFMUstate / fmi2SetFMUstate)
+            status, snapshot = slave.get_fmu_state(2, t)
+            check(status, "get state")
+            check(slave.set_fmu_state(snapshot)[0], "set state")
+            check(slave.do_step(t, dt, True), "step after set state")
+        check(slave.terminate(), f"{name}: terminate")
+    return {"scenarios": [s[0] for s in SCENARIOS], "specialisations": _specialisations(config["package"]),
+            "annotations_left_out": blank}
+
+
+if __name__ == "__main__":
+    print(json.dumps(warm(sys.argv[1])))
