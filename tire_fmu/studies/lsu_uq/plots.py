@@ -10,20 +10,44 @@ from ...scenarios.output import pyplot, save_png
 from .problem import OUTPUTS
 
 
-def _kde(samples: np.ndarray, grid: np.ndarray) -> np.ndarray:
+#: Lower end of the support of both outputs [N]: RFV and RFV1H are peak-to-peak values, never negative.
+SUPPORT_MIN_N = 0.0
+
+
+def _kde(samples: np.ndarray, grid: np.ndarray, lower: float | None = SUPPORT_MIN_N) -> np.ndarray:
+    """Gaussian kernel density [1/unit of the samples] of ``samples`` on ``grid``, zero below ``lower``.
+
+    A plain Gaussian KDE puts mass below the support's end (the RFV1H PDF reached -8 N): the density here is
+    reflected at ``lower``, f(x) = k(x) + k(2 lower - x) for x >= lower, which keeps its integral 1 and its shape
+    away from the boundary.  A sample below ``lower`` (the gPC surrogate's polynomial overshoots slightly near
+    RFV1H = 0: 37 of 20000 samples, down to -2.8 N, in the pcm_lsu sweep) is thereby counted at its mirror image
+    2 lower - x.  ``lower=None``: no boundary.
+    """
     from scipy.stats import gaussian_kde
 
     s = np.asarray(samples, dtype=float)
+    grid = np.asarray(grid, dtype=float)
     if np.ptp(s) <= 1e-12 * max(1.0, abs(float(s.mean()))):
         return np.zeros_like(grid)
-    return gaussian_kde(s)(grid)
+    kde = gaussian_kde(s)
+    if lower is None:
+        return kde(grid)
+    return np.where(grid >= lower, kde(grid) + kde(2.0 * lower - grid), 0.0)
 
 
-def _grid(sets, lo_q=0.2, hi_q=99.8, n=400):
+def _folded(samples: np.ndarray, lower: float = SUPPORT_MIN_N) -> np.ndarray:
+    """The samples with those below ``lower`` mirrored to 2 lower - x (the histogram of what :func:`_kde` shows)."""
+    s = np.asarray(samples, dtype=float)
+    return np.where(s < lower, 2.0 * lower - s, s)
+
+
+def _grid(sets, lo_q=0.2, hi_q=99.8, n=400, lower: float | None = SUPPORT_MIN_N):
+    """An evaluation grid of PDFs over the central 99.6 % of the samples plus 10 %, not below ``lower``."""
     allv = np.concatenate([np.asarray(s) for s in sets])
     lo, hi = np.percentile(allv, [lo_q, hi_q])
     pad = 0.1 * (hi - lo if hi > lo else 1.0)
-    return np.linspace(lo - pad, hi + pad, n)
+    start = lo - pad if lower is None else max(lo - pad, lower)
+    return np.linspace(start, hi + pad, n)
 
 
 def _fig7_5(path: Path, sums: list[dict], mc: dict, prob) -> None:
@@ -160,47 +184,75 @@ def plot_pdfs(path: Path, cases: list[tuple[str, dict]], title: str, levels=None
     save_png(fig, path)
 
 
-def plot_sweep(path: Path, s: dict, measurement: dict, reference: tuple[str, np.ndarray] | None = None) -> None:
-    """The figure of one sweep: PDFs of RFV and RFV1H from the expansion against the Monte Carlo, beside the
-    measured statistics (Table 7.3).
+def sweep_figure(s: dict, measurement: dict, reference: tuple[str, np.ndarray] | None = None):
+    """The figure of one sweep (a matplotlib Figure): PDFs of RFV and RFV1H [1/N] over [0, inf) N.
+
+    What each curve is, as its label says: for a collocation design the histogram and the black line are the
+    *gPC surrogate* -- samples of the fitted expansion, not model runs (a histogram and its KDE); a Monte Carlo
+    sweep's are its model runs; a Monte Carlo on the model of the same problem found beside the sweep
+    (``reference``) replaces the surrogate's histogram.  One legend below the panels (the entries are the same
+    in both), the statistics in the panel titles: nothing covers the curves or the measured band.
 
     Args:
-        path: PNG file.
         s: the sweep summary with ``_samples`` (surrogate samples of the expansion, or the model samples of a
             Monte Carlo sweep), ``method``, ``points`` and the statistics.
         measurement: ``RFV_mean_N``, ``RFV_std_N`` of the measured tires.
-        reference: (label, model samples (n, 2)) of a Monte Carlo on the model of the same problem, or None:
-            the histogram is then the Monte Carlo on the expansion (its surrogate samples).
+        reference: (label, model samples (n, 2)) of a Monte Carlo on the model of the same problem, or None.
     """
     plt = pyplot()
-    fig, axes = plt.subplots(1, 2, figsize=(12, 4.8))
+    fig, axes = plt.subplots(1, 2, figsize=(12, 6.0), layout="constrained")
     mcs = s["method"] == "mcs"
-    design = "Monte Carlo on the model" if mcs else f"{s['method']} expansion ({s['points']} model runs, order {s['order']})"
+    all_samples = np.asarray(s["_samples"], dtype=float)
+    n = len(all_samples)
+    if mcs:
+        design, curve = f"Monte Carlo on the model, {s['points']} runs", "model runs"
+    else:
+        design = f"{s['method']} gPC expansion of order {s['order']} fitted to {s['points']} model runs"
+        curve = "gPC"
+    if reference is not None:
+        hist_label = f"{reference[0]} (histogram)"
+    elif mcs:
+        hist_label = f"Monte Carlo on the model: its {n} runs (histogram)"
+    else:
+        hist_label = f"gPC surrogate: {n} samples of the fitted expansion, not model runs (histogram)"
+    below = {o: int(np.sum(all_samples[:, k] < SUPPORT_MIN_N)) for k, o in enumerate(OUTPUTS)}
+    note = "; ".join(f"{o}: {b} of {n} < 0 N, mirrored" for o, b in below.items() if b)
+    if reference is not None and not mcs:
+        kde_label = f"gPC surrogate: KDE of {n} samples of the fitted expansion"
+    else:
+        kde_label = f"KDE of the same {'runs' if mcs else 'samples'}"
+    kde_label += ", reflected at 0 N (peak-to-peak values are >= 0)" + (f"; {note}" if note else "")
     for k, (ax, o) in enumerate(zip(axes, OUTPUTS)):
-        samples = np.asarray(s["_samples"])[:, k]
-        ref = None if reference is None else np.asarray(reference[1])[:, k]
-        hist, hist_label = (ref, f"{reference[0]}: {ref.mean():.1f} +- {ref.std(ddof=1):.1f} N") if ref is not None \
-            else (samples, f"{'Monte Carlo on the model' if mcs else 'Monte Carlo on the expansion'} "
-                           f"({len(samples)} samples)")
+        samples = all_samples[:, k]
+        ref = None if reference is None else np.asarray(reference[1], dtype=float)[:, k]
+        hist = samples if ref is None else ref
         grid = _grid([samples] + ([ref] if ref is not None else []))
         bins = int(np.clip(2 * np.sqrt(len(hist)), 10, 50))
-        ax.hist(hist, bins=bins, range=(grid[0], grid[-1]), density=True, color="0.75", label=hist_label)
-        ax.plot(grid, _kde(samples, grid), "k-", lw=1.8,
-                label=f"{design}: {s[f'{o}_mean_N']:.1f} +- {s[f'{o}_std_N']:.1f} N")
+        ax.hist(_folded(hist), bins=bins, range=(grid[0], grid[-1]), density=True, color="0.75", label=hist_label)
+        ax.plot(grid, _kde(samples, grid), "k-", lw=1.8, label=kde_label)
         runs = s.get("_model_values")
         if runs is not None and not mcs:
             ax.plot(np.asarray(runs)[:, k], np.zeros(len(runs)), "|", color="tab:blue", ms=14, mew=1.2,
                     label=f"the {len(runs)} model runs of the design (values only; not a sample of the law)")
+        stats = f"{curve} {s[f'{o}_mean_N']:.1f} +- {s[f'{o}_std_N']:.1f} N"
+        if ref is not None:
+            stats += f"; model MC {ref.mean():.1f} +- {ref.std(ddof=1):.1f} N"
         if o == "RFV":
             m, sd = measurement["RFV_mean_N"], measurement["RFV_std_N"]
-            ax.axvspan(m - sd, m + sd, color="r", alpha=0.12, label=f"measured mean +- std (200 tires): {m:g} +- {sd:g} N")
+            ax.axvspan(m - sd, m + sd, color="r", alpha=0.12, label="measured mean +- std (200 tires, Table 7.3)")
             ax.axvline(m, color="r", ls=":")
+            ax.set_title(f"RFV (cf. Fig. 7.5)\n{stats}; measured {m:g} +- {sd:g} N", fontsize=10)
+        else:
+            ax.set_title(f"{o} (no measured statistics in Table 7.3)\n{stats}", fontsize=10)
+        ax.set_xlim(grid[0], grid[-1])
         ax.set_xlabel(f"{o} [N] (peak-to-peak)")
         ax.set_ylabel("PDF [1/N]")
-        ax.set_title(f"{o}" + (" (no measured statistics in Table 7.3)" if o != "RFV" else " (cf. Fig. 7.5)"))
-        ax.set_ylim(0, 1.45 * ax.get_ylim()[1])   # room for the legend above the curves
-        ax.legend(fontsize=7, loc="upper right")
-    fig.suptitle(f"Stochastic LSU, {s.get('scenario') or ''} {s['method']} sweep: PDFs of RFV and RFV1H")
-    fig.tight_layout()
-    save_png(fig, path)
+    handles, labels = axes[0].get_legend_handles_labels()        # the RFV panel has every kind of entry
+    fig.legend(handles, labels, loc="outside lower center", ncol=1, fontsize=8, frameon=False)
+    fig.suptitle(f"Stochastic LSU {s.get('scenario') or ''}: {design}")
+    return fig
 
+
+def plot_sweep(path: Path, s: dict, measurement: dict, reference: tuple[str, np.ndarray] | None = None) -> None:
+    """Write :func:`sweep_figure` of one sweep to the PNG file ``path`` (arguments as there)."""
+    save_png(sweep_figure(s, measurement, reference), path)
