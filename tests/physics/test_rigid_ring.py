@@ -16,17 +16,28 @@ def contact_of(dz, n=20):
 
 
 def assert_jacobian_matches_finite_differences(ring, y, args, n=20, rel_step=1e-7, rtol=1e-5):
-    """Each column of the analytic Jacobian against central differences of the right-hand side (step rel_step
-    x max(|y_j|, 1)), at ``rtol`` and an absolute floor of 1e-6 x the largest entry."""
+    """Each entry of the analytic Jacobian against central differences of the right-hand side (step
+    eps_j = rel_step x max(|y_j|, 1)), entry by entry: |fd_ij - J_ij| <= rtol |J_ij| + r_ij.
+
+    r_ij is the central difference's own round-off, 64 x machine epsilon x max |f_i(y +- eps_j)| / eps_j (the
+    difference of two rounded values of f_i, with a margin for the rounding inside f_i); it is far below the
+    small entries that matter (e.g. the tread couplings of 0.1-0.5 in rows 2 and 5: r < 1e-6), so a wrong sign or
+    a factor on any non-zero entry fails, and a structural zero must stay a zero to round-off.  There is no
+    absolute floor tied to the largest entry (1e-6 max |J| ~ 1.8 would hide those entries)."""
     J = ring.rhs_and_jacobian(y, *args, contact_of(y[1], n))[1]
+    problems = []
     for j in range(N_STATES):
         eps = rel_step * max(abs(y[j]), 1.0)
         yp, ym = y.copy(), y.copy()
         yp[j] += eps
         ym[j] -= eps
-        fd = (ring.rhs_and_jacobian(yp, *args, contact_of(yp[1], n))[0]
-              - ring.rhs_and_jacobian(ym, *args, contact_of(ym[1], n))[0]) / (2 * eps)
-        assert np.allclose(J[:, j], fd, rtol=rtol, atol=1e-6 * np.abs(J).max()), j
+        fp = ring.rhs_and_jacobian(yp, *args, contact_of(yp[1], n))[0]
+        fm = ring.rhs_and_jacobian(ym, *args, contact_of(ym[1], n))[0]
+        fd = (fp - fm) / (2 * eps)
+        roundoff = 64 * np.finfo(float).eps * np.maximum(np.abs(fp), np.abs(fm)) / eps
+        for i in np.nonzero(np.abs(fd - J[:, j]) > rtol * np.abs(J[:, j]) + roundoff)[0]:
+            problems.append(f"J[{i}, {j}] = {J[i, j]:.6g}, finite difference {fd[i]:.6g}")
+    assert not problems, "; ".join(problems)
 
 
 @pytest.mark.parametrize("n", [20, 0])
