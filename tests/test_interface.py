@@ -38,3 +38,21 @@ def test_check_names_variable_value_and_range():
 def test_readme_variable_table_is_generated_from_the_interface():
     table = variables_markdown(load_parameter_set())
     assert table in (REPO / "fmu_build" / "README.md").read_text()
+
+
+def test_inputs_and_outputs_are_the_documented_si_contract():
+    """The masters' contract (fmu_build/README.md variable table; TYDEX C-axis, SI units): causality, unit and
+    range of every input and output, written out here rather than read from the interface, so that a unit or a
+    range changed in ``interface.py`` is a failing test and not only a regenerated README table."""
+    contract = {
+        "road_height": ("input", "m", -10.0, 10.0), "axle_x": ("input", "m", -1e7, 1e7),
+        "axle_z": ("input", "m", -10.0, 10.0), "speed": ("input", "m/s", 0.0, 100.0),
+        "drive_torque": ("input", "N.m", -1e5, 1e5),
+        "Fx": ("output", "N", None, None), "Fz": ("output", "N", None, None), "My": ("output", "N.m", None, None),
+        "omega": ("output", "rad/s", None, None), "contact_length": ("output", "m", 0.0, None),
+        "loaded_radius": ("output", "m", None, None), "belt_x": ("output", "m", None, None),
+        "belt_z": ("output", "m", None, None),
+    }
+    got = {v.name: (v.causality, v.unit, v.minimum, v.maximum) for v in (*INPUTS.values(), *OUTPUTS.values())}
+    assert got == contract
+    assert all(v.type == "Real" for v in (*INPUTS.values(), *OUTPUTS.values()))

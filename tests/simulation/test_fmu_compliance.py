@@ -72,3 +72,47 @@ def test_fmu_manipulation_toolbox_check(tire_fmu_path):
     assert proc.returncode == 0, out
     assert "seems to be compliant with FMI-2.0" in out and "No semantic error" in out, out
     assert "WARNING" not in out.split("READING", 1)[1] and "ERROR" not in out, out
+
+
+#: FMI 2.0 variability of each interface causality: the tire parameters and the configuration are fixed
+#: parameters (interface.CONFIG / parameter_variables), inputs and outputs are continuous Reals, the one local
+#: (``error_message``) is a discrete String.
+VARIABILITY = {"parameter": "fixed", "input": "continuous", "output": "continuous", "local": "discrete"}
+
+
+def test_model_description_matches_the_interface(tire_fmu_path):
+    """Every ScalarVariable of the built FMU against ``tire_fmu.interface.all_variables`` (the default set's
+    start values): the same names in the same order, and per variable its type, causality, variability, unit,
+    min, max, start and description.  A unit, range or causality changed on one side only fails here."""
+    import zipfile
+
+    from lxml import etree
+
+    from tire_fmu.interface import all_variables
+    from tire_fmu.parameters import load_parameter_set
+
+    expected = all_variables(load_parameter_set())
+    with zipfile.ZipFile(tire_fmu_path) as zf:
+        root = etree.fromstring(zf.read("modelDescription.xml"))
+    variables = root.findall("ModelVariables/ScalarVariable")
+    assert [sv.get("name") for sv in variables] == list(expected)
+    problems = []
+    for sv in variables:
+        v = expected[sv.get("name")]
+        typed = sv[0]
+        got = {"type": typed.tag, "causality": sv.get("causality"), "variability": sv.get("variability"),
+               "unit": typed.get("unit"), "description": sv.get("description"),
+               "min": None if typed.get("min") is None else float(typed.get("min")),
+               "max": None if typed.get("max") is None else float(typed.get("max"))}
+        want = {"type": v.type, "causality": v.causality, "variability": VARIABILITY[v.causality],
+                "unit": v.unit if v.type == "Real" else None, "description": v.description,
+                "min": None if v.minimum is None else float(v.minimum),
+                "max": None if v.maximum is None else float(v.maximum)}
+        if v.causality in ("input", "parameter"):
+            start = typed.get("start")
+            got["start"] = {"Real": float, "Integer": int, "String": str}[v.type](start) if start is not None else None
+            want["start"] = v.start
+        for key in want:
+            if got[key] != want[key]:
+                problems.append(f"{v.name}.{key}: modelDescription {got[key]!r}, interface {want[key]!r}")
+    assert not problems, "\n".join(problems)
