@@ -1,5 +1,6 @@
 """Modes of a linear system and the free-rim extension of the rigid ring."""
 
+import cmath
 import math
 
 import numpy as np
@@ -31,3 +32,46 @@ def test_free_rim_matrix_couples_the_rim_translation(params):
     assert A[12, 1] == params.k_bz / params.m_a and A[3, 10] == c.K / params.m_b
     assert A[10, 12] == 1.0 and A[1, 12] == -1.0
     assert A[8, 11] == pytest.approx(params.k_tx * c.length, rel=1e-15)     # C_tx of Eq. (3.108)
+
+
+def test_vertical_free_decay_is_the_sidewall_damping(params):
+    """The vertical damping seen in a decay rate, against a closed form that does not pass through the kernels'
+    parameter vector.  At standstill the belt's vertical motion with the axle held is one oscillator,
+    m_b dz'' = -c_bz dz' - (k_bz - K) dz (Eq. 3.111, K = dFz/dR_l of the contact), whose envelope decays at
+    sigma = c_bz / (2 m_b) = 31.74 s^-1 (identified set) whatever the contact stiffness.
+
+    1. The linearised vertical mode (tire_fmu/models/modes.py) has exactly that decay rate (rel. 1e-9: an
+       eigenvalue of the 9x9 Jacobian, round-off only).
+    2. The time response: the axle lowered by 1 mm at t = 0, the belt height fitted with A e^(-sigma t)
+       cos(w t + phi) + C over 0.1 s.  The implicit midpoint rule (internal step h) maps the eigenvalue lambda to
+       mu = (1 + h lambda / 2) / (1 - h lambda / 2), i.e. a decay rate -ln|mu| / h = 31.33 s^-1 at h = 5e-4 s;
+       the fit must give that, and the frequency arg(mu) / h, within 1 % (measured 0.1 % and 0.2 %: the contact
+       is nonlinear over the +-0.2 mm of motion).
+       c_bz off by 10 % in the step kernel's parameters moves it by 10 %.
+    """
+    from scipy.optimize import curve_fit
+
+    from tire_fmu.models.coupled import CoupledTireModel
+
+    m = CoupledTireModel(params)
+    z = m.axle_height_for_load(3000.0, 0.0)
+    sigma = params.c_bz / (2 * params.m_b)
+    vertical = next(x for x in m.linearised_modes(z, 0.0) if x["dominant"] == "vertical")
+    assert vertical["damping_ratio"] * 2 * math.pi * vertical["frequency_Hz"] == pytest.approx(sigma, rel=1e-9)
+
+    dt, n = 2.5e-4, 400
+    m.initialise(axle_z=z, speed=0.0)
+    belt = np.array([m.step(dt, 0.0, 0.0, z - 1e-3, 0.0).belt_z for _ in range(n)])
+    t = dt * np.arange(1, n + 1)
+    wd = 2 * math.pi * vertical["damped_frequency_Hz"]
+
+    def response(t, A, s, w, phi, C):
+        return A * np.exp(-s * t) * np.cos(w * t + phi) + C
+
+    (A, s_fit, w_fit, _phi, _C), _cov = curve_fit(response, t, belt, p0=[2e-4, sigma, wd, 0.0, belt[-1]])
+    assert np.sqrt(np.mean((belt - response(t, A, s_fit, w_fit, _phi, _C)) ** 2)) < 0.01 * abs(A)  # a clean fit
+    h = m.h
+    lam = complex(-sigma, wd)                          # the continuous eigenvalue of step 1
+    mu = (1 + h * lam / 2) / (1 - h * lam / 2)
+    assert s_fit == pytest.approx(-math.log(abs(mu)) / h, rel=0.01)
+    assert w_fit == pytest.approx(cmath.phase(mu) / h, rel=0.01)
