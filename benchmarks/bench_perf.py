@@ -23,7 +23,8 @@ initialisation (static equilibrium) is reported beside it (``*_initialise_s``).
   threads against one after the other: what the machine gives the step kernel itself.
 - ``profile``: the top entries (by own time) of a cProfile of the Python cleat run at 0.5 ms.
 - ``first``: first instantiation + initialisation of the FMU in a fresh process (fmpy), with an empty compile
-  cache (cold) and again (warm).
+  cache (seeded from the one the FMU carries) and again (warm); ``benchmarks/bench_first_use.py`` measures first
+  use in detail (empty user caches, the FMU without its carried cache, the first 250 steps).
 
 Usage: ``python benchmarks/bench_perf.py [--goals] [--only contact,threads,init,step_threads] [--repeat 5] [--json]``
 """
@@ -340,10 +341,10 @@ def profile_figures(top: int = 14) -> dict:
 
 def first_instantiation_figures() -> dict:
     """Fresh-process extraction + instantiation + initialisation + first step of the FMU (fmpy only in that process,
-    so the FMU's embedded package runs): compile cache empty (cold), then warm, twice."""
+    so the FMU's embedded package runs): compile cache empty (seeded from the FMU's carried cache), then warm, twice."""
     out = {}
     with tempfile.TemporaryDirectory() as cache:
-        for label in ("cold", "warm", "warm_again"):
+        for label in ("empty", "warm", "warm_again"):
             out[f"first_{label}_s"] = first_instantiation(cache)
     return out
 

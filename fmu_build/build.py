@@ -218,6 +218,18 @@ def _cache_entries(root: Path) -> dict[str, bytes]:
             for path in sorted(root.rglob("*")) if path.is_file() and path.suffix in (".nbi", ".nbc")}
 
 
+def without_compile_cache(fmu: str | Path, dest: str | Path) -> Path:
+    """A copy of ``fmu`` in the folder ``dest`` without the compile cache it carries (same GUID, same code): what a
+    host that does not match the build machine uses, since numba refuses the carried entries there (benchmarks of
+    the cold first use)."""
+    fmu, out = Path(fmu), Path(dest) / Path(fmu).name
+    with zipfile.ZipFile(fmu) as src, zipfile.ZipFile(out, "w", zipfile.ZIP_DEFLATED) as dst:
+        for info in src.infolist():
+            if not info.filename.startswith(f"resources/{CARRIED_CACHE}/"):
+                dst.writestr(info, src.read(info))
+    return out
+
+
 # ---- the native FMI layer ------------------------------------------------------------------------------------
 def _compiler() -> str:
     cc = os.environ.get("CC") or shutil.which("gcc") or shutil.which("cc")

@@ -464,16 +464,17 @@ print(json.dumps({"s": t1 - t0, "Fz": fz}))
 """
 
 
-def first_instantiation(cache: str | None) -> float:
+def first_instantiation(cache: str | None, fmu: str | Path | None = None) -> float:
     """Seconds from a fresh process's first fmpy import to the first step's outputs (extraction, instantiation,
-    initialisation at 0.30 m / 8 m/s, one step) -- with the compile cache at ``cache`` (None: the default)."""
+    initialisation at 0.30 m / 8 m/s, one step) -- with the compile cache at ``cache`` (None: the default), of
+    ``fmu`` (default: the build cache's FMU)."""
     from ..simulation.fmu_cache import ensure_fmu
 
     env = dict(os.environ)
     if cache is not None:
         env["TIRE_FMU_NUMBA_CACHE"] = cache
-    p = subprocess.run([sys.executable, "-c", _FIRST, str(ensure_fmu())], env=env, capture_output=True, text=True,
-                       check=True)
+    p = subprocess.run([sys.executable, "-c", _FIRST, str(fmu or ensure_fmu())], env=env, capture_output=True,
+                       text=True, check=True)
     return float(json.loads(p.stdout.strip().splitlines()[-1])["s"])
 
 
@@ -483,9 +484,15 @@ def first_instantiation_figures(args=None) -> list[Figure]:
     sec = "first instantiation + initialisation + first step in a fresh process (fmpy)"
     out = [Figure("compile cache warm", min(first_instantiation(None) for _ in range(2)), "s", 3.0, section=sec)]
     if not getattr(args, "quick", False):
+        from fmu_build.build import without_compile_cache
+
+        from ..simulation.fmu_cache import ensure_fmu
+
+        # an empty cache alone is seeded from the one the FMU carries (issue 21): cold is the FMU without it
         with tempfile.TemporaryDirectory(prefix="tire_numba_cold_") as cold:
-            out.append(Figure("compile cache cold (every kernel compiled)", first_instantiation(cold), "s",
-                              section=sec))
+            out.append(Figure("compile cache cold (every kernel compiled)",
+                              first_instantiation(os.path.join(cold, "numba"), without_compile_cache(ensure_fmu(), cold)),
+                              "s", section=sec))
     return out
 
 
