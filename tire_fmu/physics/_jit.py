@@ -42,7 +42,7 @@ import numba
 
 #: the files whose kernels call each other (relative to this folder); their joint hash keys the cache
 KERNEL_FILES = ("_jit.py", "tread.py", "contact_newton.py", "contact_kernel.py", "road.py", "longitudinal.py",
-                "rigid_ring.py", "ring_step.py")
+                "rigid_ring.py", "ring_step.py", "out_of_plane.py")
 
 _HERE = Path(__file__).resolve().parent
 

@@ -1,0 +1,569 @@
+"""Out-of-plane tire (issue 22, physics layer): the rigid ring's lateral, yaw and camber DOF and a lateral brush
+over the flexible ring's footprint.  Not wired into the model or the FMU yet (see *Wiring plan* below).
+
+Frames and signs
+----------------
+Package frame = TYDEX C-axis at the wheel centre, as the in-plane model: x forward along the wheel heading
+(in the road plane), y to the left, z up; rotations by the right-hand rule about +x (camber/roll gamma, p),
++z (yaw psi, r) and +y (spin Omega > 0 rolling forward).  ISO 8855 / TYDEX W-axis conventions follow:
+
+- slip angle alpha = -atan(V_y / |V_x|) (ISO 8855, Pacejka Sec. 1.2): a wheel moving to the right (V_y < 0)
+  has alpha > 0 and the road pushes it left, F_y = C_Falpha alpha > 0;
+- camber gamma = rotation of the wheel plane about +x: gamma > 0 leans the top of the wheel to the right (-y).
+  The camber thrust then points to -y (towards the lean), F_y = -C_Fgamma gamma with C_Fgamma > 0 (the sign of
+  MF-Tyre's PKY6 < 0 in the ISO W-axis).  A side-dependent "camber" (top outward positive) is the master's
+  conversion;
+- aligning moment M_z = -t F_y with the pneumatic trail t > 0 (force behind the contact centre);
+- forces of the road on the tire at the footprint (:func:`footprint_kernel`): F_y and F_x in the road plane,
+  M_z about the normal through the belt centre's foot point, M_x^W = y_p F_z about x at that point (the
+  lateral shift y_p of the pressure centre); the W-axis of TYDEX with its origin below the belt centre;
+- loads on the rim at the wheel centre (:func:`rim_loads_kernel`): the sidewall's F_y, M_x, M_z on the rim, i.e.
+  what the tire exerts on the axle, in the C-axis.  In steady state M_x = M_x^W + R_l F_y + R_l gamma_b F_z
+  (+ gyroscopic), M_z = M_z^W.  Small angles: the C- and W-axes differ by the camber rotation, neglected
+  (first order) in the transfer; the lead's FMU outputs should name the W-axis at the contact and the
+  C-axis at the wheel centre.
+
+Rigid ring out of plane (extension of the thesis's Fig. 3.4 to three more DOF of the belt relative to the rim)
+---------------------------------------------------------------------------------------------------------
+State y = (y_b, psi_b, gamma_b, v_y, r_b, p_b, F_a, F_phi): belt lateral displacement, yaw and camber relative to
+the rim; the belt's absolute lateral velocity, yaw rate and roll rate (as the in-plane state carries the belt's
+absolute vx, vz); the lagged linear brush forces of side slip F_a and of spin F_phi.  Equations:
+
+    d y_b / dt = v_y - V_y,  d psi_b / dt = r_b - r_a,  d gamma_b / dt = p_b - p_a
+    m_b  dv_y/dt = -K_y y_b - C_y (v_y - V_y) + F_y
+    I_bz dr_b/dt = -K_psi psi_b - C_psi (r_b - r_a) + M_z - I_by Omega p_b                 (gyroscopic: Euler)
+    I_bx dp_b/dt = -K_gamma gamma_b - C_gamma (p_b - p_a) + M_x^W + R_l F_y + R_l gamma_b F_z + I_by Omega r_b
+    dF_a/dt   = -C_ty V_sy - |V| / a F_a,   V_sy = v_y + R_l p_b - V psi_b,  C_ty = 2 a c_py
+    dF_phi/dt = -(2/3) c_py a^2 omega_s sgn(V) - |V| / a F_phi,  omega_s = r_b + (1 - eps_gamma) |V| sgn(V) sin(gamma_a + gamma_b) / R_0
+
+with K, C of :mod:`tire_fmu.parameters.out_of_plane` (n = 0 / n = 1 of the 3D ring's foundation, Eq. 2.12).
+V_sy is the lateral slip velocity of the belt's base line at the contact centre in the belt's heading: the belt
+centre moves at v_y, its foot point R_l below it adds R_l p_b, and the belt yawed by psi_b sees the forward
+speed at the angle psi_b.  In steady state F_a = C_Falpha tan(alpha_b) with C_Falpha = 2 c_py a^2 (Pacejka
+(3.8)-ish) and alpha_b = alpha + psi_b the belt's slip angle, and F_phi = -(2/3) c_py a^3 kappa_s with the path
+curvature mismatch kappa_s = omega_s / V (turn slip r / V plus camber spin (1 - eps) sin(gamma) / R_0, Pacejka
+Sec. 3.2.2: a cambered wheel rolls freely on a circle of curvature -sin(gamma) / R_0).  The relaxation of both
+with sigma = a is the tread's own, as the in-plane F_s (Eq. 3.106); the belt's lateral, roll and yaw compliance
+add the carcass part, so that the relaxation length *emerges* (sigma_alpha ~ a + C_Falpha / C_cy with the
+contact-point lateral stiffness 1 / C_cy = 1 / K_y + R_l^2 / K_gamma: Pacejka Sec. 5.3's stretched string with
+its carcass spring).  No relaxation length is a parameter.  The R_l gamma_b F_z term is the vertical load on the
+laterally displaced foot point of the rolled belt (it softens the camber mode by R_l F_z, 5 % at 4 kN).
+
+Lateral contact: brush over the flexible-ring footprint (:func:`footprint_kernel`)
+--------------------------------------------------------------------------------
+Pacejka, Tire and Vehicle Dynamics, 3rd ed. 2012, Ch. 3 (brush with a given pressure distribution, Sec. 3.2;
+combined slip Sec. 3.3; spin/camber Sec. 3.2.2).  Each contact node i of the in-plane solve (position x_i
+relative to the belt centre, normal force F_zi, longitudinal tread force F_xi^0 of the flexible ring) carries a
+tread segment of length dx, split into two rows at y_r = +-w / (2 sqrt 3) (the two-point Gauss rule for
+int y^2 over the width w: the bore moment of spin).  With xi_i the distance from the leading edge (x_c + a for
+V >= 0, x_c - a reversing), the adhesive deflections of the row element are
+
+    e_y = alpha' xi - kappa_s' (a^2 - (x - x_c)^2) / 2        (side slip; spin: the curved base line)
+    e_x = kappa' xi + sgn(V) kappa_s' y_r xi                  (longitudinal slip; bore of the spin)
+
+(alpha' = F_a / (2 c_py a^2), kappa_s' = -F_phi / ((2/3) c_py a^3) from the lagged states; kappa' = F_s / C_x of
+the in-plane state), the elastic forces g = (F_xi^0 / 2 + c_px dx/2 e_x, c_py dx/2 e_y), and
+
+    F = g                     if |g| <= mu F_z,ir      (adhesion)
+    F = mu F_z,ir g / |g|     otherwise                (sliding)
+
+ONE friction circle per element, shared by the in-plane longitudinal tread force and the lateral one
+(isotropic Coulomb friction: a circle, not an ellipse).  The sliding force is taken along the elastic force
+(Pacejka's simple combined brush takes it opposite to the sliding velocity; the two coincide for c_px = c_py
+and for pure slip).  Taking the minimum element by element is the exact brush solution for pure side slip
+with a pressure that falls to the trailing edge (a sliding element never re-adheres), e.g. Fiala's parabolic
+case (Pacejka (3.26)-(3.30), ``tests/physics/test_out_of_plane.py``); under mixed spin and slip an element
+could re-adhere, which this ignores.  Row loads F_z,ir = F_zi (1/2 +- sqrt(3) y_p / w) put the pressure centre
+at the lateral shift y_p = -(gamma_a + gamma_b) K_z w^2 / (12 F_z) of the belt tilted on the road (a linear
+foundation of stiffness K_z = |dF_z/dR_l| across the width; the camber part of M_x).
+
+Outputs: F_y = sum F_y,ir; M_z = sum [x_i F_y,ir - (y_r + y_off) F_x,ir] (pneumatic trail plus the lever of
+the longitudinal forces at the rows and at the foot point's lateral offset y_off = R_l gamma_b); F_x = sum
+F_x,ir (the longitudinal force with the shared friction) and F_x^pure (the same with no lateral deflection),
+whose ratio is the combined-slip reduction for the in-plane side; M_x^W = sum y_r F_z,ir = y_p F_z.
+
+Choices the thesis does not give (it is in-plane only, Sec. 8.3)
+--------------------------------------------------------------
+1. The belt's out-of-plane DOF, stiffness and damping: from the 3D ring of Ch. 2 (parameters module).
+2. c_py from k_Gs (isotropic rubber; default) or k_tx; c_px = k_tx (parameters module).
+3. The lag of the brush forces with sigma = a (Eq. 3.106, as the in-plane F_s), not a distributed string;
+   the footprint forces are the steady brush's at the lagged slips (Pacejka Sec. 7.2's non-lagging contact
+   model with the tread's own lag).
+4. Practical slips (tan alpha, kappa) in place of Pacejka's theoretical ones (divided by 1 + kappa): the same to
+   O(kappa).
+5. Camber thrust from the curvature of the tilted belt's base line, sin(gamma) / R_0 reduced by (1 - eps_gamma)
+   (default eps_gamma = 0); camber's M_z from the bore of the two rows.  Turn slip from the belt's yaw rate.
+6. The pressure centre's lateral shift from the belt's tilt only (no shift from F_y itself); the tread
+   deflection's own lever (mm) is left out of M_z.
+7. Sliding: when every element slides and the slip drives F_a (F_phi) further out, it is held (as the in-plane
+   F_s), and :func:`project_kernel` clips |F_a|, |F_phi| <= 3 mu F_z, so standstill stays bounded.
+8. Standstill (V = 0): no relaxation term, F_a = -C_ty int V_sy dt is the footprint's lateral spring 2 a c_py
+   (no division by V); no turn slip or camber spin (sgn 0 = 0).  Reversing: the leading edge is at x_c - a.
+
+Wiring plan (for the lead; none of it is done here)
+---------------------------------------------------
+- Inputs the FMU needs: the wheel centre's lateral velocity V_y (C-axis) or the slip angle, the yaw rate r_a
+  and camber gamma_a (and roll rate p_a) of the rim, the forward speed V (signed) and the spin (the in-plane
+  omega_b); the in-plane contact gives F_z, the contact length 2a, K_z = |c.K|, the loaded radius R_l = belt
+  centre height, and the footprint (node x, F_z, F_x^0).  The flat-table route has no node forces:
+  :func:`parabolic_footprint` of (F_z, a) is the fallback, or the table could keep each point's normalised
+  node shape (a few floats per point).
+- Outputs: F_y, M_x, M_z at the wheel centre from :func:`rim_loads_kernel`; F_y, M_z, M_x^W at the contact
+  from :func:`footprint_kernel`; alpha, gamma, the contact point y_b + R_l gamma_b.
+- Coupling into ``models/coupled.py``'s step: a separate layer after the in-plane midpoint step on the same
+  grid: (1) the in-plane step gives the contact and the state (F_s, omega_b); (2) this layer's
+  :func:`rhs_kernel` + a linearly implicit midpoint step of its 8 states (same form as ``midpoint_kernel``);
+  (3) the friction budget goes back: scale the in-plane slip force by F_x / F_x^pure of
+  :func:`footprint_kernel` (or replace F_cx + F_slip by F_x), lagged by one grid step (explicit coupling; the
+  lateral state changes slowly against h), so that with zero slip angle, camber and steer F_x / F_x^pure = 1
+  exactly and the in-plane figures stay bit-identical (with alpha = gamma = 0 every e_y is 0 and both sums are
+  the same numbers).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import NamedTuple
+
+import numpy as np
+from scipy.optimize import root
+
+from ..parameters.out_of_plane import OutOfPlaneParameters
+from ._jit import kernel
+
+#: Indices of the state vector (module docstring).
+Y_B, PSI_B, GAM_B, V_Y, R_B, P_B, F_A, F_PHI = range(8)
+N_STATES = 8
+
+#: Entries of the parameter vector (:meth:`OutOfPlaneRing.parameter_vector`).
+(P_MB, P_IBX, P_IBZ, P_IBY, P_KY, P_CY, P_KPSI, P_CPSI, P_KGAM, P_CGAM, P_CPY, P_CPX, P_W, P_MU, P_EPS, P_R0,
+ P_TAIR) = range(17)
+N_PARAMS = 17
+
+#: Entries of the input vector (:class:`WheelInputs` and the contact scalars).
+(U_V, U_VY, U_RA, U_PA, U_GA, U_OMEGA, U_KAPPA, U_RL, U_FZ, U_LEN, U_KZ, U_XC, U_DX) = range(13)
+N_INPUTS = 13
+
+#: Entries of the footprint kernel's outputs and of the columns of its derivatives.
+O_FY, O_MZ, O_FX, O_MX, O_FXP, O_SLIDE = range(6)
+N_OUT = 6
+D_ALPHA, D_KS, D_KAPPA, D_YP, D_YOFF = range(5)
+N_DERIV = 5
+
+_ROW = 1.0 / (2.0 * math.sqrt(3.0))      # row offset / width: two-point Gauss rule of int y^2 dy over the width
+
+
+class Footprint(NamedTuple):
+    """The in-plane contact's footprint as the lateral brush uses it (belt-centre frame, x forward).
+
+    Attributes:
+        x: node positions relative to the belt centre [m], shape (n,).
+        fz: node normal forces [N] (> 0 in compression), shape (n,).
+        fx: node longitudinal tread forces of the flexible ring [N], forward positive, shape (n,).
+        node_length: tread segment per node [m].
+        x_c: centre of the footprint [m]; a: half contact length [m].
+        K_z: vertical tangent stiffness |dF_z / dR_l| of the contact [N/m].
+    """
+
+    x: np.ndarray
+    fz: np.ndarray
+    fx: np.ndarray
+    node_length: float
+    x_c: float
+    a: float
+    K_z: float
+
+    @property
+    def Fz(self) -> float:
+        """Total normal force [N]."""
+        return float(np.sum(self.fz))
+
+    @classmethod
+    def from_contact(cls, result, K_z: float) -> "Footprint":
+        """From a :class:`tire_fmu.physics.contact.ContactResult` (nodes front to rear, thesis signs).
+
+        Args:
+            result: the contact solve; its p_sigma, p_tau are the road's nodal forces (Eq. 3.101, thesis signs:
+                F_z = -sum p_sigma, forward force -p_tau).
+            K_z: |dF_z/dR_l| [N/m] (the model's ``ContactForces.K``).
+        """
+        x = np.ascontiguousarray(result.x, dtype=float)
+        x_c = 0.5 * (x[0] + x[-1]) if len(x) else 0.0
+        return cls(x, np.ascontiguousarray(-result.p_sigma, dtype=float),
+                   np.ascontiguousarray(-result.p_tau, dtype=float), float(result.node_length), float(x_c),
+                   0.5 * float(result.contact_length), abs(float(K_z)))
+
+
+def parabolic_footprint(Fz: float, a: float, n: int, K_z: float = 0.0, x_c: float = 0.0) -> Footprint:
+    """Footprint with Pacejka's parabolic pressure q_z = 3 F_z / (4 a) (1 - (x/a)^2) on n midpoint nodes.
+
+    Args:
+        Fz: normal force [N]; a: half contact length [m]; n: nodes; K_z: vertical stiffness [N/m];
+        x_c: footprint centre [m].
+
+    Returns:
+        :class:`Footprint`, nodes front to rear, no longitudinal tread force; node forces integrate q_z over
+        each node's segment exactly, so they sum to F_z.
+    """
+    edges = np.linspace(a, -a, n + 1)
+    cum = lambda s: 3.0 * Fz / (4.0 * a) * (s - s ** 3 / (3.0 * a * a))      # noqa: E731  int q_z ds
+    fz = cum(edges[:-1]) - cum(edges[1:])
+    x = 0.5 * (edges[:-1] + edges[1:]) + x_c
+    return Footprint(x, fz, np.zeros(n), 2.0 * a / n, float(x_c), float(a), float(K_z))
+
+
+# ---- footprint brush ---------------------------------------------------------------------------------------
+@kernel
+def _element_kernel(gx, gy, L, dgx, dgy, dL, out, dout, xi, lever, y_r, fz_r):
+    """Cap one row element's elastic force (gx, gy) [N] at the friction limit L [N]; accumulate into out/dout.
+
+    dgx, dgy, dL: derivatives of gx, gy, L with respect to the N_DERIV footprint variables, shape (N_DERIV,).
+    lever: x of the element [m]; y_r: its lateral position incl. the foot-point offset [m]; fz_r: its load [N].
+    Returns 1.0 if the element slides, else 0.0.
+    """
+    g = math.hypot(gx, gy)
+    slide = 0.0
+    if g <= L or g == 0.0:
+        Fx, Fy = gx, gy
+        for k in range(N_DERIV):
+            dFx, dFy = dgx[k], dgy[k]
+            dout[O_FY, k] += dFy
+            dout[O_FX, k] += dFx
+            dout[O_MZ, k] += lever * dFy - y_r * dFx
+    else:
+        slide = 1.0
+        s = L / g
+        ux, uy = gx / g, gy / g
+        Fx, Fy = s * gx, s * gy
+        for k in range(N_DERIV):
+            proj = ux * dgx[k] + uy * dgy[k]
+            dFx = s * (dgx[k] - ux * proj) + ux * dL[k]      # (L/|g|)(I - u u^T) dg + u dL
+            dFy = s * (dgy[k] - uy * proj) + uy * dL[k]
+            dout[O_FY, k] += dFy
+            dout[O_FX, k] += dFx
+            dout[O_MZ, k] += lever * dFy - y_r * dFx
+    out[O_FY] += Fy
+    out[O_FX] += Fx
+    out[O_MZ] += lever * Fy - y_r * Fx
+    dout[O_MZ, D_YOFF] -= Fx                                 # y_r = row + y_off
+    return slide
+
+
+@kernel
+def footprint_kernel(x, fz, fx0, dxn, x_c, a, sgn, alpha, kappa_s, kappa, y_p, y_off, mu, c_py, c_px, w,
+                     out, dout):
+    """Brush forces of the footprint with one friction circle per element (module docstring), compiled.
+
+    Args:
+        x, fz, fx0: node positions [m] (belt-centre frame), normal forces [N], longitudinal tread forces [N],
+            shape (n,) each.
+        dxn: tread segment per node [m]; x_c: footprint centre [m]; a: half length [m] (> 0).
+        sgn: +1 rolling forward (V >= 0), -1 reversing: the leading edge is at x_c + sgn a.
+        alpha: lateral slip tan(alpha') [-]; kappa_s: spin (path-curvature mismatch) [1/m]; kappa: longitudinal
+            slip [-]; y_p: lateral shift of the pressure centre [m]; y_off: lateral offset of the foot point from
+            the belt centre [m] (R_l gamma_b); mu [-]; c_py, c_px: tread stiffness per length [N/m^2]; w: width [m].
+        out: output (N_OUT,): F_y [N], M_z [N.m] about the belt centre's normal, F_x [N], M_x^W = y_p F_z [N.m],
+            F_x^pure [N], sliding share of the normal load [-].
+        dout: output (4, N_DERIV): d(F_y, M_z, F_x, M_x^W) / d(alpha, kappa_s, kappa, y_p, y_off).
+    """
+    out[:] = 0.0
+    dout[:, :] = 0.0
+    dgx = np.zeros(N_DERIV)
+    dgy = np.zeros(N_DERIV)
+    dL = np.zeros(N_DERIV)
+    b = 2.0 * math.sqrt(3.0) * y_p / w                      # row load split 1/2 (1 +- b)
+    db = 2.0 * math.sqrt(3.0) / w
+    if b >= 1.0 or b <= -1.0:
+        b = 1.0 if b > 0.0 else -1.0
+        db = 0.0
+    ky, kx = 0.5 * c_py * dxn, 0.5 * c_px * dxn              # per row element
+    Fz_tot = 0.0
+    slide_fz = 0.0
+    for i in range(x.shape[0]):
+        xi = min(max(a + sgn * (x_c - x[i]), 0.0), 2.0 * a)  # distance from the leading edge
+        xr = x[i] - x_c
+        spin_y = -0.5 * (a * a - xr * xr)
+        Fz_tot += fz[i]
+        for r in range(2):
+            sr = 1.0 if r == 0 else -1.0
+            y_r = sr * _ROW * w
+            wt = 0.5 * (1.0 + sr * b)
+            fz_r = fz[i] * wt
+            L = mu * max(fz_r, 0.0)
+            gx = 0.5 * fx0[i] + kx * (kappa * xi + sgn * kappa_s * y_r * xi)
+            gy = ky * (alpha * xi + kappa_s * spin_y)
+            dgx[:] = 0.0
+            dgy[:] = 0.0
+            dL[:] = 0.0
+            dgy[D_ALPHA] = ky * xi
+            dgy[D_KS] = ky * spin_y
+            dgx[D_KS] = kx * sgn * y_r * xi
+            dgx[D_KAPPA] = kx * xi
+            if fz_r > 0.0:
+                dL[D_YP] = mu * fz[i] * 0.5 * sr * db
+            slide_fz += fz_r * _element_kernel(gx, gy, L, dgx, dgy, dL, out, dout, xi, x[i], y_r + y_off, fz_r)
+            out[O_MX] += y_r * fz_r
+            dout[O_MX, D_YP] += y_r * fz[i] * 0.5 * sr * db
+            Lx = L if abs(gx) > L else abs(gx)                # pure longitudinal: the same element, e_y = 0
+            out[O_FXP] += math.copysign(Lx, gx)
+    out[O_SLIDE] = slide_fz / Fz_tot if Fz_tot > 0.0 else 0.0
+
+
+class FootprintForces(NamedTuple):
+    """Forces of :func:`footprint_kernel` (W-axis at the belt centre's foot point, module docstring).
+
+    Attributes:
+        Fy [N], Mz [N.m], Fx [N] (shared friction), Mx [N.m] (= y_p F_z), Fx_pure [N] (no lateral deflection),
+        sliding: share of the normal load on sliding elements [-];
+        d: d(Fy, Mz, Fx, Mx) / d(alpha, kappa_s, kappa, y_p, y_off), shape (4, 5).
+    """
+
+    Fy: float
+    Mz: float
+    Fx: float
+    Mx: float
+    Fx_pure: float
+    sliding: float
+    d: np.ndarray
+
+    @property
+    def longitudinal_reduction(self) -> float:
+        """F_x / F_x^pure [-]: the combined-slip factor for the in-plane longitudinal force (1 without F_x)."""
+        return self.Fx / self.Fx_pure if self.Fx_pure != 0.0 else 1.0
+
+
+def footprint_forces(fp: Footprint, alpha: float, kappa_s: float = 0.0, kappa: float = 0.0, y_p: float = 0.0,
+                     y_off: float = 0.0, mu: float = 1.0, c_py: float = 1e7, c_px: float = 1e7, w: float = 0.17,
+                     sgn: float = 1.0) -> FootprintForces:
+    """:func:`footprint_kernel` from Python (arguments as there; fp supplies x, fz, fx0, dxn, x_c, a)."""
+    out = np.zeros(N_OUT)
+    dout = np.zeros((4, N_DERIV))
+    footprint_kernel(fp.x, fp.fz, fp.fx, float(fp.node_length), float(fp.x_c), float(fp.a), float(sgn),
+                     float(alpha), float(kappa_s), float(kappa), float(y_p), float(y_off), float(mu), float(c_py),
+                     float(c_px), float(w), out, dout)
+    return FootprintForces(*out.tolist(), dout)
+
+
+# ---- rigid ring out of plane -------------------------------------------------------------------------------
+@kernel
+def contact_slips_kernel(y, u, pv):
+    """(alpha', kappa_s', y_p, y_off, sgn, a) of the state y and inputs u; a = 0 without contact (compiled).
+
+    alpha' = F_a / (2 c_py a^2) [-], kappa_s' = -F_phi / ((2/3) c_py a^3) [1/m], y_p = -(gamma_a + gamma_b) K_z
+    w^2 / (12 F_z) [m], y_off = R_l gamma_b [m], sgn = sign of V (0 -> +1 for the leading edge).
+    """
+    a = 0.5 * u[U_LEN]
+    if a <= 0.0 or u[U_FZ] <= 0.0:
+        return 0.0, 0.0, 0.0, 0.0, 1.0, 0.0
+    c_py = pv[P_CPY]
+    alpha = y[F_A] / (2.0 * c_py * a * a)
+    kappa_s = -y[F_PHI] / (2.0 / 3.0 * c_py * a * a * a)
+    y_p = -(u[U_GA] + y[GAM_B]) * u[U_KZ] * pv[P_W] ** 2 / (12.0 * u[U_FZ])
+    sgn = -1.0 if u[U_V] < 0.0 else 1.0
+    return alpha, kappa_s, y_p, u[U_RL] * y[GAM_B], sgn, a
+
+
+@kernel
+def _lagged_rates(y, u, pv, a, f, J):
+    """Rows F_A, F_PHI of f and J: the lagged brush forces with sigma = a (module docstring)."""
+    V = u[U_V]
+    aV = abs(V)
+    sV = 0.0 if V == 0.0 else math.copysign(1.0, V)
+    C_ty = 2.0 * a * pv[P_CPY]
+    V_sy = y[V_Y] + u[U_RL] * y[P_B] - V * y[PSI_B]
+    f[F_A] = -C_ty * V_sy - aV / a * y[F_A]
+    J[F_A, V_Y] = -C_ty
+    J[F_A, P_B] = -C_ty * u[U_RL]
+    J[F_A, PSI_B] = C_ty * V
+    J[F_A, F_A] = -aV / a
+    C_phi = 2.0 / 3.0 * pv[P_CPY] * a * a
+    g = u[U_GA] + y[GAM_B]
+    cam = (1.0 - pv[P_EPS]) * aV / pv[P_R0]
+    f[F_PHI] = -C_phi * (y[R_B] * sV + cam * math.sin(g)) - aV / a * y[F_PHI]
+    J[F_PHI, R_B] = -C_phi * sV
+    J[F_PHI, GAM_B] = -C_phi * cam * math.cos(g)
+    J[F_PHI, F_PHI] = -aV / a
+
+
+@kernel
+def rhs_kernel(y, u, x, fz, fx0, pv, f, J, fo):
+    """f(y) = dy/dt and df/dy of the out-of-plane rigid ring with the footprint brush (compiled, GIL released).
+
+    Args:
+        y: state (Y_B ...), shape (8,); u: inputs (U_V ...), shape (13,); x, fz, fx0: the footprint's nodes
+            (:class:`Footprint`), shape (n,); pv: parameters (P_MB ...), shape (17,).
+        f: output (8,); J: output (8, 8); fo: output (N_OUT,), the footprint forces (:func:`footprint_kernel`).
+    """
+    f[:] = 0.0
+    J[:, :] = 0.0
+    fo[:] = 0.0
+    m, Ix, Iz, Iy = pv[P_MB], pv[P_IBX], pv[P_IBZ], pv[P_IBY]
+    Om, R_l, Fz = u[U_OMEGA], u[U_RL], u[U_FZ]
+    f[Y_B] = y[V_Y] - u[U_VY]
+    f[PSI_B] = y[R_B] - u[U_RA]
+    f[GAM_B] = y[P_B] - u[U_PA]
+    J[Y_B, V_Y] = J[PSI_B, R_B] = J[GAM_B, P_B] = 1.0
+    f[V_Y] = -pv[P_KY] * y[Y_B] - pv[P_CY] * (y[V_Y] - u[U_VY])
+    f[R_B] = -pv[P_KPSI] * y[PSI_B] - pv[P_CPSI] * (y[R_B] - u[U_RA]) - Iy * Om * y[P_B]
+    f[P_B] = -pv[P_KGAM] * y[GAM_B] - pv[P_CGAM] * (y[P_B] - u[U_PA]) + Iy * Om * y[R_B]
+    J[V_Y, Y_B], J[V_Y, V_Y] = -pv[P_KY], -pv[P_CY]
+    J[R_B, PSI_B], J[R_B, R_B], J[R_B, P_B] = -pv[P_KPSI], -pv[P_CPSI], -Iy * Om
+    J[P_B, GAM_B], J[P_B, P_B], J[P_B, R_B] = -pv[P_KGAM], -pv[P_CGAM], Iy * Om
+    alpha, kappa_s, y_p, y_off, sgn, a = contact_slips_kernel(y, u, pv)
+    if a > 0.0:
+        d = np.zeros((4, N_DERIV))
+        footprint_kernel(x, fz, fx0, u[U_DX], u[U_XC], a, sgn, alpha, kappa_s, u[U_KAPPA], y_p, y_off, pv[P_MU],
+                         pv[P_CPY], pv[P_CPX], pv[P_W], fo, d)
+        # chain rule to the state: alpha' <- F_a, kappa_s' <- F_phi, y_p and y_off <- gamma_b
+        dA = 1.0 / (2.0 * pv[P_CPY] * a * a)
+        dK = -1.0 / (2.0 / 3.0 * pv[P_CPY] * a * a * a)
+        dyp = -u[U_KZ] * pv[P_W] ** 2 / (12.0 * Fz)
+        Mx_b = fo[O_MX] + R_l * fo[O_FY] + y_off * Fz          # about the belt centre
+        f[V_Y] += fo[O_FY]
+        f[R_B] += fo[O_MZ]
+        f[P_B] += Mx_b
+        for row, q in ((V_Y, O_FY), (R_B, O_MZ)):
+            J[row, F_A] += d[q, D_ALPHA] * dA
+            J[row, F_PHI] += d[q, D_KS] * dK
+            J[row, GAM_B] += d[q, D_YP] * dyp + d[q, D_YOFF] * R_l
+        J[P_B, F_A] += (d[O_MX, D_ALPHA] + R_l * d[O_FY, D_ALPHA]) * dA
+        J[P_B, F_PHI] += (d[O_MX, D_KS] + R_l * d[O_FY, D_KS]) * dK
+        J[P_B, GAM_B] += ((d[O_MX, D_YP] + R_l * d[O_FY, D_YP]) * dyp
+                          + (d[O_MX, D_YOFF] + R_l * d[O_FY, D_YOFF]) * R_l + R_l * Fz)
+        _lagged_rates(y, u, pv, a, f, J)
+        if fo[O_SLIDE] >= 1.0 - 1e-12:
+            # full sliding: a slip that drives the lagged force further out builds no more deflection (as F_s)
+            for k in (F_A, F_PHI):
+                if f[k] * y[k] > 0.0:
+                    f[k] = 0.0
+                    J[k, :] = 0.0
+    else:
+        # airborne: no tread in contact, the brush forces vanish with the contact
+        f[F_A] = -y[F_A] / pv[P_TAIR]
+        f[F_PHI] = -y[F_PHI] / pv[P_TAIR]
+        J[F_A, F_A] = J[F_PHI, F_PHI] = -1.0 / pv[P_TAIR]
+    for row, inertia in ((V_Y, m), (R_B, Iz), (P_B, Ix)):
+        f[row] /= inertia
+        for k in range(N_STATES):
+            J[row, k] /= inertia
+
+
+@kernel
+def project_kernel(y, Fz, mu):
+    """Clip |F_a|, |F_phi| <= 3 mu F_z in place (the sliding boundary of the brush, as the in-plane F_s)."""
+    bound = 3.0 * mu * max(Fz, 0.0)
+    for k in (F_A, F_PHI):
+        if abs(y[k]) > bound:
+            y[k] = math.copysign(bound, y[k])
+
+
+@kernel
+def rim_loads_kernel(y, u, pv):
+    """(F_y [N], M_x [N.m], M_z [N.m]) of the sidewall on the rim at the wheel centre (C-axis), compiled."""
+    Fy = pv[P_KY] * y[Y_B] + pv[P_CY] * (y[V_Y] - u[U_VY])
+    Mx = pv[P_KGAM] * y[GAM_B] + pv[P_CGAM] * (y[P_B] - u[U_PA])
+    Mz = pv[P_KPSI] * y[PSI_B] + pv[P_CPSI] * (y[R_B] - u[U_RA])
+    return Fy, Mx, Mz
+
+
+class WheelInputs(NamedTuple):
+    """Kinematics of the rim and the in-plane quantities the out-of-plane layer takes per step (SI, C-axis).
+
+    Attributes:
+        V: forward speed of the wheel centre along the wheel heading [m/s] (signed; < 0 reversing).
+        V_y: lateral velocity of the wheel centre [m/s] (slip angle alpha = -atan(V_y / |V|), :func:`lateral_velocity`).
+        r_a: yaw rate of the rim about z [rad/s]; p_a: roll rate of the rim about x [rad/s].
+        gamma_a: camber of the rim about +x relative to the road normal [rad] (> 0: top leans to -y).
+        Omega: belt spin about +y [rad/s] (gyroscopic coupling).
+        kappa: longitudinal slip of the in-plane brush, F_s / C_x [-] (0 free rolling).
+        R_l: loaded radius = height of the belt centre above the road [m].
+    """
+
+    V: float
+    V_y: float = 0.0
+    r_a: float = 0.0
+    p_a: float = 0.0
+    gamma_a: float = 0.0
+    Omega: float = 0.0
+    kappa: float = 0.0
+    R_l: float = 0.3
+
+
+def lateral_velocity(alpha: float, V: float) -> float:
+    """Lateral velocity V_y [m/s] of the wheel centre that gives the slip angle alpha [rad] at speed V [m/s]."""
+    return -abs(V) * math.tan(alpha)
+
+
+class OutOfPlaneRing:
+    """Right-hand side, Jacobian, rim loads and steady state of the out-of-plane rigid ring (:func:`rhs_kernel`).
+
+    Args:
+        params: out-of-plane parameters (:func:`tire_fmu.parameters.out_of_plane.derive_out_of_plane`).
+        airborne_time: decay time [s] of the brush forces without contact (the in-plane model uses its step h).
+    """
+
+    def __init__(self, params: OutOfPlaneParameters, airborne_time: float = 1e-3):
+        self.params = params
+        self.airborne_time = float(airborne_time)
+        self.pv = self.parameter_vector()
+
+    def parameter_vector(self) -> np.ndarray:
+        """The parameters as the kernels take them (:data:`P_MB` ...), shape (:data:`N_PARAMS`,)."""
+        p = self.params
+        return np.array([p.m_b, p.I_bx, p.I_bz, p.I_by, p.K_y, p.C_y, p.K_psi, p.C_psi, p.K_gamma, p.C_gamma,
+                         p.c_py, p.c_px, p.w_tread, p.mu, p.eps_gamma, p.R_0, self.airborne_time], dtype=float)
+
+    @staticmethod
+    def input_vector(w: WheelInputs, fp: Footprint | None) -> np.ndarray:
+        """The kernels' input vector (:data:`U_V` ...) of the wheel inputs and the footprint (None: airborne)."""
+        u = np.zeros(N_INPUTS)
+        u[[U_V, U_VY, U_RA, U_PA, U_GA, U_OMEGA, U_KAPPA, U_RL]] = (w.V, w.V_y, w.r_a, w.p_a, w.gamma_a, w.Omega,
+                                                                    w.kappa, w.R_l)
+        if fp is not None and len(fp.x):
+            u[[U_FZ, U_LEN, U_KZ, U_XC, U_DX]] = (fp.Fz, 2.0 * fp.a, fp.K_z, fp.x_c, fp.node_length)
+        return u
+
+    @staticmethod
+    def _arrays(fp: Footprint | None):
+        if fp is None:
+            e = np.zeros(0)
+            return e, e, e
+        return (np.ascontiguousarray(fp.x, dtype=float), np.ascontiguousarray(fp.fz, dtype=float),
+                np.ascontiguousarray(fp.fx, dtype=float))
+
+    def rhs_and_jacobian(self, y: np.ndarray, w: WheelInputs, fp: Footprint | None
+                         ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(f, J, footprint outputs) at state y, shapes (8,), (8, 8), (N_OUT,) (:func:`rhs_kernel`)."""
+        f, J, fo = np.empty(N_STATES), np.empty((N_STATES, N_STATES)), np.empty(N_OUT)
+        rhs_kernel(np.ascontiguousarray(y, dtype=float), self.input_vector(w, fp), *self._arrays(fp), self.pv,
+                   f, J, fo)
+        return f, J, fo
+
+    def rim_loads(self, y: np.ndarray, w: WheelInputs) -> tuple[float, float, float]:
+        """(F_y [N], M_x [N.m], M_z [N.m]) on the rim at the wheel centre (C-axis, :func:`rim_loads_kernel`)."""
+        return rim_loads_kernel(np.ascontiguousarray(y, dtype=float), self.input_vector(w, None), self.pv)
+
+    def project_state(self, y: np.ndarray, fp: Footprint | None) -> np.ndarray:
+        """Clip the lagged brush forces to |F| <= 3 mu F_z in place and return y (:func:`project_kernel`)."""
+        project_kernel(y, 0.0 if fp is None else fp.Fz, self.params.mu)
+        return y
+
+    def steady_state(self, w: WheelInputs, fp: Footprint, y0: np.ndarray | None = None) -> np.ndarray:
+        """The state with dy/dt = 0 for constant inputs (scipy ``root``, hybr with the kernel's Jacobian).
+
+        Raises:
+            RuntimeError: no convergence (e.g. beyond the friction limit, where no steady state exists).
+        """
+        y = np.zeros(N_STATES) if y0 is None else np.array(y0, dtype=float)
+        y[V_Y], y[R_B], y[P_B] = w.V_y, w.r_a, w.p_a
+        sol = root(lambda s: self.rhs_and_jacobian(s, w, fp)[0], y,
+                   jac=lambda s: self.rhs_and_jacobian(s, w, fp)[1], method="hybr", options={"xtol": 1e-13})
+        if not sol.success:
+            raise RuntimeError(f"no steady out-of-plane state: {sol.message}")
+        return sol.x
+
+    def contact_lateral_stiffness(self, R_l: float, Fz: float = 0.0) -> float:
+        """Static lateral stiffness [N/m] of the belt's foot point against the rim (no footprint):
+        1 / (1 / K_y + R_l^2 / (K_gamma - R_l F_z)), the series of the n = 0 and n = 1 sidewall springs."""
+        p = self.params
+        return 1.0 / (1.0 / p.K_y + R_l ** 2 / (p.K_gamma - R_l * Fz))
