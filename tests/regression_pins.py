@@ -60,6 +60,10 @@ VALUES = {'ring3d.frequencies_n0_5_at_rest_Hz': {'in_plane_1': [30.0847424196419
                                                       'cleat_0p4LI_90kmh': [92.28515625, 53.52783203125],
                                                       'cleat_0p8LI_30kmh': [92.28515625, 30.94482421875],
                                                       'cleat_1p2LI_30kmh': [92.59033203125, 31.92138671875]},
+          'lsu_uq.rfv_by_amplitude_law_N': {'uniform': {'RFV_N': 43.098631724938514, 'RFV1H_N': 37.09140819003887},
+                                            'inverse_order': {'RFV_N': 54.72309904383428, 'RFV1H_N': 37.09484428805548},
+                                            'inverse_order_squared': {'RFV_N': 66.28899997177587,
+                                                                      'RFV1H_N': 37.10235003232885}},
           'coupled.rolling_resistance_coefficient': {'flat_4kN': 0.010227624583889044,
                                                      'viscous_drum_0p8LI': 0.0030805877106016995}}
 # END VALUES
@@ -156,6 +160,23 @@ def _cleat_peaks_set_spectrum_peaks():
     return out
 
 
+
+def _lsu_rfv_by_amplitude_law():
+    from tire_fmu.scenarios import load_scenario
+    from tire_fmu.scenarios.lsu import evaluate_lsu
+    from tire_fmu.studies import lsu_uq
+
+    p = lsu_uq.build_problem(load_scenario("pcm_lsu"), backend="fmu")
+    out = {}
+    for law in LSU_LAWS:
+        rro = f"random:rroc=0.3207e-3,rroc1h=0.1788e-3,seed=7,law={law}"
+        rfv = evaluate_lsu(dict(p.settings, rro_profile=rro), p.run, "fmu")["rfv"]
+        out[law] = {"RFV_N": float(rfv.peak_to_peak), "RFV1H_N": float(rfv.first_harmonic)}
+    return out
+
+
+LSU_LAWS = ("uniform", "inverse_order", "inverse_order_squared")
+
 CLEAT_SCENARIOS = ("cleat_0p4LI_30kmh", "cleat_0p4LI_60kmh", "cleat_0p4LI_90kmh", "cleat_0p8LI_30kmh",
                    "cleat_1p2LI_30kmh")
 
@@ -198,6 +219,12 @@ PINS: dict[str, PinInfo] = {
         "the thesis's 92 / 29 Hz are checked in the test at their own tolerances; these are the values README "
         "prints, including those the thesis gives no number for (Fx at 90 km/h and at 0.8 / 1.2 LI)", 2e-3,
         _cleat_peaks_set_spectrum_peaks, "tests/scenarios/test_scenarios.py"),
+    "lsu_uq.rfv_by_amplitude_law_N": PinInfo(
+        "RFV and RFV1H [N] of the LSU machine (pcm_lsu at its mean inputs, GA set, FMU) for the Sec. 7.3 run-out "
+        "reconstruction RRoc 0.3207 mm, RRoc1H 0.1788 mm, shape seed 7, under each amplitude law",
+        "the thesis gives the Monte Carlo statistics of Table 7.3, not the RFV of one reconstructed shape; the "
+        "tolerance 1e-3 is far below the 0.5 % that orders 16-30 off by 5 % move the uniform law's RFV", 1e-3,
+        _lsu_rfv_by_amplitude_law, "tests/studies/test_lsu_uq.py"),
     "coupled.rolling_resistance_coefficient": PinInfo(
         "-Fx/Fz of free rolling at 80 km/h: identified set on a flat road at 4 kN; and the ring's viscous part "
         "alone (C_rr = 0) at 0.8 LI = 4942 N on the 2 m drum (the 0.00308 that C_rr = 0.010 - 0.00308 of "

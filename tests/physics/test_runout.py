@@ -59,6 +59,38 @@ def test_reconstructed_shapes_follow_the_law():
     assert hi_lo["inverse_order"][15:].mean() / hi_lo["inverse_order"][1:15].mean() < 0.4
 
 
+
+@pytest.mark.parametrize("law", sorted(AMPLITUDE_LAWS))
+@pytest.mark.parametrize("seed", [3, 7, 11])
+def test_reconstructed_spectrum_is_the_law_order_by_order(law, seed):
+    """Sec. 7.3's law, order by order, from the generator's draws taken here (not via harmonic_amplitudes): the
+    phases phi_k ~ uniform(0, 2 pi) then u_k ~ uniform(0.2, 1), k = 1..30; order 1 has the peak-to-peak RRoc1H,
+    every order k >= 2 the peak-to-peak c u_k / k^p with ONE scale c for all of them (p of the law).  And the
+    profile the model evaluates has that spectrum: its DFT on 8192 points per revolution gives each order's
+    peak-to-peak 4 |X_k| / N and phase, and nothing above order 30.
+
+    Tolerances: 1e-12 relative for the ratios (one multiplication each); 1e-9 of RRoc for the DFT (8192-point
+    sums of cosines of amplitude 1e-4 m, round-off 1e-16 m each).  A factor of 1.05 on any group of orders, a
+    k^-p law off by one power, or a phase shifted, fails."""
+    rroc, rroc1h = 0.3207e-3, 0.1788e-3
+    prof = reconstruct_runout(rroc, rroc1h, seed=seed, amplitude_law=law)
+    rng = np.random.default_rng(seed)
+    phases = rng.uniform(0, 2 * np.pi, size=30)
+    u = rng.uniform(0.2, 1.0, size=30)
+    k = np.arange(1, 31)
+    orders, pp, ph = prof.harmonics.T
+    assert np.array_equal(orders, k) and np.array_equal(ph, phases)
+    assert pp[0] == rroc1h
+    c = pp[1:] * k[1:] ** AMPLITUDE_LAWS[law] / u[1:]          # the one scale, order by order
+    assert np.allclose(c, c[0], rtol=1e-12, atol=0.0), (c / c[0] - 1).tolist()
+    assert abs(prof.peak_to_peak() - rroc) < 1e-7                # the scale is the one that meets RRoc
+    n = 8192
+    X = np.fft.rfft(prof(2 * np.pi * np.arange(n) / n))
+    assert np.allclose(4 * np.abs(X[1:31]) / n, pp, rtol=0.0, atol=1e-9 * rroc)
+    # lambda = sum (pp_k / 2) cos(k theta - phi_k): X_k = (n pp_k / 4) e^(-i phi_k)
+    assert np.allclose(X[1:31], n * pp / 4 * np.exp(-1j * phases), rtol=0.0, atol=1e-9 * rroc * n)
+    assert np.max(np.abs(X[31:])) < 1e-9 * rroc * n and abs(X[0]) < 1e-9 * rroc * n
+
 def test_random_spec_carries_the_law():
     base = "random:rroc=0.0003207,rroc1h=0.0001788,seed=7"
     assert np.array_equal(runout_from_spec(base).harmonics, reconstruct_runout(0.3207e-3, 0.1788e-3, 7).harmonics)

@@ -12,7 +12,7 @@ import scipy.stats
 from tire_fmu import uq
 from tire_fmu.studies import lsu_uq
 from tire_fmu.scenarios import load_scenario
-from regression_pins import check
+from regression_pins import LSU_LAWS, check
 
 
 @pytest.fixture
@@ -237,17 +237,21 @@ def test_amplitude_law_moves_rfv_not_rfv1h(fmu_problem):
     """Sec. 7.3 run-out law (physics/runout.py): at the mean inputs the law sets how much of the profile's
     peak-to-peak sits in orders the LSU machine passes (orders 1-8 at ~207 N/mm, little above 16), so it moves
     the RFV; the first harmonic is RRoc1H whatever the law.  Measured (GA set, shape seed 7): RFV 43.10 / 54.72 /
-    66.29 N for uniform / 1/k / 1/k^2, RFV1H 37.09 / 37.10 / 37.10 N (within 0.011 N)."""
+    66.29 N for uniform / 1/k / 1/k^2, RFV1H 37.09 / 37.10 / 37.10 N (within 0.011 N).  The values themselves are
+    the regression pin "lsu_uq.rfv_by_amplitude_law_N" (rtol 1e-3: orders 16-30 of the reconstruction off by 5 %
+    move the uniform law's RFV by -0.5 %)."""
     from tire_fmu.scenarios.lsu import evaluate_lsu
 
     p = fmu_problem
     out = {}
-    for law in ("uniform", "inverse_order", "inverse_order_squared"):
+    for law in LSU_LAWS:
         rro = f"random:rroc=0.3207e-3,rroc1h=0.1788e-3,seed=7,law={law}"
         out[law] = evaluate_lsu(dict(p.settings, rro_profile=rro), p.run, "fmu")["rfv"]
     assert out["uniform"].peak_to_peak < out["inverse_order"].peak_to_peak < out["inverse_order_squared"].peak_to_peak
     for fv in out.values():
         assert fv.first_harmonic == pytest.approx(out["uniform"].first_harmonic, abs=0.03)
+    check("lsu_uq.rfv_by_amplitude_law_N", {law: {"RFV_N": fv.peak_to_peak, "RFV1H_N": fv.first_harmonic}
+                                            for law, fv in out.items()})
 
 
 #: Table 7.3: the thesis's Monte Carlo (2100 runs) of the RFV [N], and the aims of issue 12 for our PCM-Indep.
