@@ -304,8 +304,8 @@ def footprint_kernel(x, fz, fx0, dxn, x_c, a, sgn, alpha, kappa_s, kappa, y_p, y
             slide_fz += fz_r * _element_kernel(gx, gy, L, dgx, dgy, dL, out, dout, xi, x[i], y_r + y_off, fz_r)
             out[O_MX] += y_r * fz_r
             dout[O_MX, D_YP] += y_r * fz[i] * 0.5 * sr * db
-            Lx = L if abs(gx) > L else abs(gx)                # pure longitudinal: the same element, e_y = 0
-            out[O_FXP] += math.copysign(Lx, gx)
+            # pure longitudinal: the same element with e_y = 0, by the same arithmetic (bit-identical at alpha = 0)
+            out[O_FXP] += gx if abs(gx) <= L else (L / abs(gx)) * gx
     out[O_SLIDE] = slide_fz / Fz_tot if Fz_tot > 0.0 else 0.0
 
 
