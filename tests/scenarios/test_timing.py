@@ -75,3 +75,5 @@ def test_cleat_json_reports_instantiation_initialisation_and_the_steps_real_time
         assert s["instantiate_s"] + s["initialise_s"] + s["stepping_s"] < s["wall_s"]
         assert s["real_time_factor"] == s["stepping_s"] / s["simulated_s"]
     assert on_disk["real_time_factor"] == summary["real_time_factor"]
+    # the Python backend makes a new instance for each run: its instantiation is this run's
+    assert summary["instantiate_s"] > 0.0

@@ -6,9 +6,10 @@ Summary: static/max/min vertical force, max/min longitudinal force, the largest 
 40-150 Hz and of Fx in 10-60 Hz after the cleat (Hann window, zero-padded FFT of the signal minus its
 mean, from the cleat's arrival on), and the run's wall times [s] (:mod:`tire_fmu.simulation.runner`, "Timing"):
 
-- ``instantiate_s``: getting the model instance (FMU: the build-cache check, extraction and ``fmi2Instantiate``
-  with the bootstrap's imports, and a build if the sources changed; about 0 when this process already holds the
-  shared instance, e.g. a second scenario in one process);
+- ``instantiate_s``: the instantiation of the model instance for this run (FMU: reading the description,
+  extraction, loading the binary and ``fmi2Instantiate`` with the bootstrap's imports); 0 when the run reuses
+  the process's shared instance (a second scenario in one process).  A build of the FMU after a change of the
+  sources is in none of these figures, only in ``wall_s``;
 - ``initialise_s``: everything between the instance and the first step: the axle-height search for the load
   (static equilibria in initialisation mode) and the run's reset and initialisation (the static equilibrium at
   that height);
@@ -118,6 +119,7 @@ def simulate_cleat(spec: dict, backend: str = "fmu", progress: bool = True, sett
     t0 = time.perf_counter()
     runner = make_runner(backend)
     t1 = time.perf_counter()
+    instantiate_s = runner.instantiate_s if runner.instantiated_at >= t0 else 0.0   # not a reused instance's
     z_a = runner.axle_height_for_load(settings, run["load"], run["speed"])
     search_s = time.perf_counter() - t1
     n = int(round(run["duration"] / run["dt"]))
@@ -125,7 +127,7 @@ def simulate_cleat(spec: dict, backend: str = "fmu", progress: bool = True, sett
               "drive_torque": 0.0}
     res = runner.simulate(settings, inputs, run["dt"], progress=spec.get("name", "cleat") if progress else None)
     rt = runner.last_timing
-    timing = {"instantiate_s": t1 - t0, "initialise_s": search_s + rt.initialise_s, "stepping_s": rt.stepping_s,
+    timing = {"instantiate_s": instantiate_s, "initialise_s": search_s + rt.initialise_s, "stepping_s": rt.stepping_s,
               "simulated_s": rt.simulated_s, "real_time_factor": rt.real_time_factor}
     return {"traces": res, "axle_z": z_a, "run": run, "settings": settings, "timing": timing}
 

@@ -135,7 +135,7 @@ def cosimulate(tire_parameters: Mapping, vehicle: Mapping, speed: float, duratio
     Returns:
         ``time`` (n + 1,) [s] and every signal of TIRE_SIGNALS / QC_SIGNALS (n + 1,), sample 0 after
         initialisation, plus scalars ``axle_z0`` [m], ``static_load`` [N] and the wall times [s]
-        ``instantiate_s`` (both components), ``initialise_s`` (the axle-height search and both
+        ``instantiate_s`` (both components' instantiations, not a build of an FMU), ``initialise_s`` (the axle-height search and both
         initialisations) and ``stepping_wall_s`` (the stepping loop: both components' steps and the exchange
         between them) as 0-d arrays.
     """
@@ -144,7 +144,6 @@ def cosimulate(tire_parameters: Mapping, vehicle: Mapping, speed: float, duratio
     veh = {**DEFAULT_VEHICLE, **{k: float(v) for k, v in vehicle.items()}}
     load = (veh["m_s"] + veh["m_u"]) * veh["g"]
     n = int(round(duration / dt))
-    t_inst = time.perf_counter()
     tire, qc = _components(backend, tire_fmu, qc_fmu)
     t_init = time.perf_counter()
     try:
@@ -163,6 +162,6 @@ def cosimulate(tire_parameters: Mapping, vehicle: Mapping, speed: float, duratio
     rec["axle_z0"] = np.array(z0)
     rec["static_load"] = np.array(load)
     rec["stepping_wall_s"] = np.array(stepping_wall)
-    rec["instantiate_s"] = np.array(t_init - t_inst)
+    rec["instantiate_s"] = np.array(tire.instantiate_s + qc.instantiate_s)
     rec["initialise_s"] = np.array(initialise_s)
     return rec

@@ -94,7 +94,8 @@ class FmuRunner(Runner):
         self.fatal = False  # an FMI call returned fmi2Fatal: the instance cannot be used any more
         self._closed = False
         # reading the description, extraction, loading the binary and fmi2Instantiate (the bootstrap's imports)
-        self.instantiate_s = _time.perf_counter() - t_instantiate
+        self.instantiated_at = _time.perf_counter()
+        self.instantiate_s = self.instantiated_at - t_instantiate
 
     def input_names(self) -> list[str]:
         return [v.name for v in self.variables.values() if v.causality == "input"]

@@ -41,7 +41,8 @@ class PythonRunner(Runner):
             self.instance = TireInstance(model, log=self._log)
         else:
             self.instance = instance_factory(self._log)
-        self.instantiate_s = _time.perf_counter() - t_instantiate
+        self.instantiated_at = _time.perf_counter()
+        self.instantiate_s = self.instantiated_at - t_instantiate
         self.label = model if instance_factory is None else type(self.instance).__name__
         self.time: float | None = None
         self.state = "instantiated"

@@ -21,7 +21,9 @@ the configuration of :data:`tire_fmu.interface.CONFIG` and any tire parameter of
 :data:`tire_fmu.parameters.PARAMETER_SPECS` (which then overrides the set's value).
 
 Timing, the one definition of the project's real-time factor (scenario JSON, ``tire-fmu bench``, README):
-every runner records the wall time of its instantiation (``instantiate_s``), and :meth:`Runner.run` records a
+every runner records the wall time of its instantiation (``instantiate_s``, ending at the ``perf_counter`` value
+``instantiated_at``; for an FMU: reading the description, extraction, loading the binary and
+``fmi2Instantiate``, not a build of the FMU), and :meth:`Runner.run` records a
 :class:`RunTiming` in ``last_timing``: the initialisation of step 1 (reset, parameters, first inputs and leaving
 initialisation mode, i.e. the static equilibrium) and the stepping loop of step 2 (per step: set the inputs,
 ``fmi2DoStep`` or the instance's ``do_step``, read the outputs).  The **real-time factor** is the stepping loop's
@@ -121,8 +123,10 @@ class Runner:
     name = "runner"
     state = "instantiated"
     messages: list
-    #: wall time of this runner's instantiation [s] (set by the subclass's constructor)
+    #: wall time of this runner's instantiation [s], and the ``time.perf_counter()`` at its end (set by the
+    #: subclass's constructor; a caller that got a reused runner sees an ``instantiated_at`` before its call)
     instantiate_s: float = 0.0
+    instantiated_at: float = 0.0
     #: timing of the last :meth:`run` (None before the first)
     last_timing: RunTiming | None = None
 
