@@ -291,3 +291,83 @@ def test_zero_slip_leaves_in_plane_longitudinal_force_untouched(q):
     f, J, fo = ring.rhs_and_jacobian(y, w, fp)
     assert fo[op.O_FY] == 0.0 and fo[op.O_MX] == 0.0 and fo[op.O_FX] == fo[op.O_FXP]
     assert ring.rim_loads(y, w) == (0.0, 0.0, 0.0)
+
+
+# ---- field figures at 4 kN, 60 km/h, on the in-plane model's own footprint ------------------------------------
+@pytest.fixture(scope="module")
+def real_footprint():
+    """The identified 205/55R16's footprint at 4 kN, 60 km/h (CoupledTireModel, models/footprint.py)."""
+    from tire_fmu.models.coupled import CoupledTireModel
+    from tire_fmu.models.footprint import model_footprint
+    model = CoupledTireModel(load_parameter_set("thesis_205_55R16_identified"))
+    z = model.axle_height_for_load(FZ, V60)
+    model.initialise(axle_z=z, speed=V60)
+    result, fp, R_l = model_footprint(model)
+    assert result.Fz == pytest.approx(FZ, rel=1e-6)          # the contact carries the static load
+    return fp, R_l
+
+
+FIELD = {"CFa_per_Fz": (12.0, 20.0), "trail_m": (0.01, 0.05), "relaxation_m": (0.3, 0.7),
+         "camber_per_Fz": (0.5, 1.5)}
+
+
+@pytest.fixture(scope="module")
+def field_figures(real_footprint):
+    """Measured figures per lateral-tread choice: steady state at alpha = 1e-4 rad, gamma = 1e-3 rad; the
+    relaxation length of a 1e-4 rad step (linear range)."""
+    fp, R_l = real_footprint
+    out = {}
+    for choice in ("k_Gs", "k_tx"):
+        ring = OutOfPlaneRing(derive_out_of_plane(lateral_tread=choice))
+        Fz = fp.Fz
+
+        def steady(alpha=0.0, gamma=0.0):
+            w = WheelInputs(V=V60, V_y=lateral_velocity(alpha, V60), gamma_a=gamma, Omega=V60 / 0.32, R_l=R_l)
+            y = ring.steady_state(w, fp)
+            return y, ring.rhs_and_jacobian(y, w, fp)[2], ring.rim_loads(y, w)
+        y, fo, rim = steady(alpha=1e-4)
+        _, _, rim_c = steady(gamma=1e-3)
+        w = WheelInputs(V=V60, V_y=lateral_velocity(1e-4, V60), Omega=V60 / 0.32, R_l=R_l)
+        sigma, _ = relaxation_length(ring, w, fp, 1.0)
+        out[choice] = dict(CFa_per_Fz=rim[0] / 1e-4 / Fz, trail_m=-rim[2] / rim[0], relaxation_m=sigma,
+                           camber_per_Fz=-rim_c[0] / 1e-3 / Fz, y=y, fo=fo, rim=rim, ring=ring)
+        print(f"\n{choice}: " + ", ".join(f"{k} = {out[choice][k]:.4g}" for k in FIELD))
+    return out
+
+
+def test_field_figures_steady_balance(field_figures, real_footprint):
+    """In steady state the rim carries the contact's loads: F_y and M_z exactly (1e-9, the root's xtol), and
+    M_x = M_x^W + R_l F_y + R_l gamma_b F_z (the foot point below the rolled belt); the yaw compliance lowers
+    C_Falpha below the rigid-carcass footprint value and the roll/camber feedback too (both must reduce it)."""
+    fp, R_l = real_footprint
+    for choice, fig in field_figures.items():
+        y, fo, rim = fig["y"], fig["fo"], fig["rim"]
+        assert rim[0] == pytest.approx(fo[op.O_FY], rel=1e-9)
+        assert rim[2] == pytest.approx(fo[op.O_MZ], rel=1e-9)
+        assert rim[1] == pytest.approx(fo[op.O_MX] + R_l * fo[op.O_FY] + R_l * y[op.GAM_B] * fp.Fz, rel=1e-9)
+        q = fig["ring"].params
+        rigid = footprint_forces(fp, 1e-7, mu=q.mu, c_py=q.c_py, c_px=q.c_px, w=q.w_tread).Fy / 1e-7 / fp.Fz
+        # the 19-node footprint against 2 c_py a^2: the node sums differ by O(dx / a) = 0.11
+        assert rigid == pytest.approx(2 * q.c_py * fp.a ** 2 / fp.Fz, rel=fp.node_length / fp.a)
+        assert fig["CFa_per_Fz"] < rigid
+
+
+# k_Gs (isotropic tread rubber with Table 3.3's shear stiffness, the default) is ~4x stiffer laterally than a
+# passenger tire's tread: c_py = 6.45e7 N/m^2 gives 2 c_py a^2 = 85 F_z before carcass compliance, the same
+# excess the in-plane model met for C_x (86 F_z, sets.py).  The carcass (K_y, K_gamma, K_psi from the 3D
+# ring) brings it to ~51 F_z; the relaxation length a + C_Falpha / C_cy and the camber thrust (2/3) c_py a^3 / R_0
+# scale with c_py and land outside as well.  Not tuned: the lead chooses between k_Gs and k_tx (report).
+_KGS_OUT = {"CFa_per_Fz": "k_Gs tread is ~4x too stiff (C_Falpha 51 F_z)",
+            "relaxation_m": "sigma ~ a + C_Falpha / C_cy grows with the stiff k_Gs tread (1.6 m)",
+            "camber_per_Fz": "camber thrust (2/3) c_py a^3 / R_0 scales with the stiff k_Gs tread (4.4 F_z)"}
+
+
+@pytest.mark.parametrize("choice,figure", [
+    pytest.param(c, f, marks=pytest.mark.xfail(strict=True, reason=_KGS_OUT[f]) if c == "k_Gs" and f in _KGS_OUT
+                 else ()) for c in ("k_Gs", "k_tx") for f in FIELD])
+def test_field_figures_ranges(field_figures, choice, figure):
+    """Field figures of a 205/55R16 at 4 kN (issue 22): C_Falpha/F_z 12-20 /rad, pneumatic trail a few cm
+    (1-5 cm), relaxation length 0.3-0.7 m, camber stiffness 0.5-1.5 F_z /rad.  Reported, not tuned; where the
+    default k_Gs tread lands outside, the case is an expected (strict) failure with the reason."""
+    lo, hi = FIELD[figure]
+    assert lo <= field_figures[choice][figure] <= hi
