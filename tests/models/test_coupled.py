@@ -255,6 +255,107 @@ def test_state_roundtrip_bit_identical(params):
     assert a == b
 
 
+
+class _Counting:
+    """Wraps ``RoadContact.contact`` to count the contacts solved on the Python route."""
+
+    def __init__(self, contact):
+        self.contact, self.calls = contact, 0
+
+    def __call__(self, *args):
+        self.calls += 1
+        return self.contact(*args)
+
+
+def _outputs(o):
+    return tuple(o.as_dict().values())
+
+
+def _state_round_trip(m, inputs, n_save, n_after):
+    """Step ``inputs(k)`` n_save times, save the state, step n_after more (A); restore and step again (B); restore
+    the pickled state and step again (C).  A, B and C must be bit-identical (every output field).
+
+    Returns (A, the saved state, the solvers' warm starts at the end of A, Python-route contacts during A)."""
+    import copy
+    import pickle
+
+    for k in range(n_save):
+        m.step(*inputs(k))
+    saved = m.get_state()
+    blob = pickle.dumps(saved)
+    counter = _Counting(m.road_contact.contact)
+    m.road_contact.contact = counter
+    a = [_outputs(m.step(*inputs(k))) for k in range(n_save, n_save + n_after)]
+    del m.road_contact.contact
+    warm_after = copy.deepcopy(m.road_contact.warm_states())
+    m.set_state(saved)
+    b = [_outputs(m.step(*inputs(k))) for k in range(n_save, n_save + n_after)]
+    m.set_state(pickle.loads(blob))
+    c = [_outputs(m.step(*inputs(k))) for k in range(n_save, n_save + n_after)]
+    assert a == b, "get/set: the continuation differs"
+    assert a == c, "pickled state: the continuation differs"
+    return a, saved, warm_after, counter.calls
+
+
+def _stale_warm_start_changes_the_replay(m, inputs, saved, warm_after, a, n_save):
+    """The regime's continuation depends on the contact solvers' warm starts: restored with the warm starts of
+    the end of A instead of those saved, it is not bit-identical (the defect of issue 26, item 1, which the
+    round trip must not hide)."""
+    stale = dict(saved, warm=warm_after)
+    m.set_state(stale)
+    d = [_outputs(m.step(*inputs(k))) for k in range(n_save, n_save + len(a))]
+    return d != a
+
+
+def test_state_round_trip_on_the_flat_road_table(params):
+    # flat road, a uniform road-height undulation: every contact from the flat-road table (no solve, no warm start)
+    m = CoupledTireModel(params)
+    z = m.axle_height_for_load(3000.0, V30)
+    m.initialise(axle_z=z, speed=V30)
+    inputs = lambda k: (5e-4, 0.002 * math.sin(2 * math.pi * 15 * k * 5e-4), 0.0, z, V30)   # noqa: E731
+    a, saved, _warm, python_calls = _state_round_trip(m, inputs, 60, 40)
+    assert python_calls == 0
+    assert max(o[2] for o in a) - min(o[2] for o in a) > 100.0          # Fz moves: a dynamic continuation
+
+
+def test_state_round_trip_on_a_cleat_compiled_contact_solve(params):
+    # rectangular cleat on the drum: the compiled step solves the contact itself (no Python-route call) while the
+    # footprint is on the cleat; saved with the cleat under the footprint, A rolls over it
+    m, z = cleat_model(params)
+    m.initialise(axle_z=z, speed=V30)
+    inputs = lambda k: (5e-4, 0.0, 0.0, z, V30)                                               # noqa: E731
+    n_save = 92                                              # the axle reaches the cleat at step 100
+    a, saved, warm_after, python_calls = _state_round_trip(m, inputs, n_save, 40)
+    assert python_calls == 0                                 # the compiled route solved every contact
+    assert max(o[2] for o in a) > 2471.0 * 1.2               # on the cleat
+    assert _stale_warm_start_changes_the_replay(m, inputs, saved, warm_after, a, n_save)
+
+
+def test_state_round_trip_on_the_python_route(params):
+    # a trapezoidal cleat is solved on the Python route (RoadContact.contact, via NEED_CONTACT)
+    m, z = cleat_model(params, road_profile={"type": "trapezoidal_cleat", "height": 0.01, "top_width": 0.01,
+                                             "ramp_length": 0.01, "position": V30 * 0.05})
+    m.initialise(axle_z=z, speed=V30)
+    inputs = lambda k: (5e-4, 0.0, 0.0, z, V30)                                               # noqa: E731
+    n_save = 92
+    a, saved, warm_after, python_calls = _state_round_trip(m, inputs, n_save, 40)
+    assert python_calls > 0 and max(o[2] for o in a) > 2471.0 * 1.2
+    assert _stale_warm_start_changes_the_replay(m, inputs, saved, warm_after, a, n_save)
+
+
+def test_state_round_trip_on_a_preview_road(params):
+    # preview mode: road_height is the elevation preview_distance ahead, buffered; a 5 mm step in it reaches the
+    # footprint after ~0.1 m of travel; the buffer and the Python-route solves over it are part of the state
+    m = CoupledTireModel(params, ModelConfig(road_height_mode="preview", preview_distance=0.3))
+    z = m.axle_height_for_load(3000.0, V30)
+    m.initialise(axle_z=z, speed=V30)
+    inputs = lambda k: (5e-4, 0.005 if k >= 10 else 0.0, 0.0, z, V30)                         # noqa: E731
+    n_save = int(0.3 / V30 / 5e-4)                           # the step reaches the axle at ~step 46
+    a, saved, warm_after, python_calls = _state_round_trip(m, inputs, n_save, 40)
+    assert python_calls > 0 and max(o[2] for o in a) > 3000.0 * 1.2
+    assert len(saved["preview"].s) > 10                      # the buffer is saved with the state
+    assert _stale_warm_start_changes_the_replay(m, inputs, saved, warm_after, a, n_save)
+
 def test_bad_configuration(params):
     with pytest.raises(ValueError, match="internal_step"):
         CoupledTireModel(params, ModelConfig(internal_step=0.1))
