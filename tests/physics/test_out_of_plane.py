@@ -371,3 +371,24 @@ def test_field_figures_ranges(field_figures, choice, figure):
     default k_Gs tread lands outside, the case is an expected (strict) failure with the reason."""
     lo, hi = FIELD[figure]
     assert lo <= field_figures[choice][figure] <= hi
+
+
+def test_model_footprint_is_read_only():
+    """models/footprint.py restores the solver's warm start: the model's steps after the call are bit-identical
+    to those of a twin that never called it (issue 22: in plane unchanged), here over a cleat."""
+    from tire_fmu.models.coupled import CoupledTireModel, ModelConfig
+    from tire_fmu.models.footprint import model_footprint
+    params = load_parameter_set("thesis_205_55R16_identified")
+    runs = []
+    for call in (False, True):
+        model = CoupledTireModel(params, ModelConfig(road_profile="rectangular_cleat:height=0.01,width=0.02,position=0.25"))
+        z = model.axle_height_for_load(FZ, 10.0)
+        model.initialise(axle_z=z, speed=10.0)
+        out = []
+        for k in range(40):
+            if call and k in (0, 20):
+                model_footprint(model)
+            model.step(1e-3, 0.0, 10.0 * (k + 1) * 1e-3, z, 10.0)
+            out.append(model.output_vector.tobytes())
+        runs.append(out)
+    assert runs[0] == runs[1]
