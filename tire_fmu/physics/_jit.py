@@ -108,7 +108,11 @@ def seed_cache(carried: str | os.PathLike) -> int:
                 if final.exists():
                     continue
                 tmp = target / f".{path.name}.{os.getpid()}.seed"
-                tmp.write_bytes(path.read_bytes())
+                try:
+                    tmp.write_bytes(path.read_bytes())
+                except OSError:                   # e.g. a full disk: leave no partial file behind
+                    tmp.unlink(missing_ok=True)
+                    raise
                 copied += _place(tmp, final)
         return copied
     except OSError:                               # unwritable or full: numba compiles
