@@ -353,7 +353,7 @@ def test_state_round_trip_on_a_preview_road(params):
     n_save = int(0.3 / V30 / 5e-4)                           # the step reaches the axle at ~step 46
     a, saved, warm_after, python_calls = _state_round_trip(m, inputs, n_save, 40)
     assert python_calls > 0 and max(o[2] for o in a) > 3000.0 * 1.2
-    assert len(saved["preview"].s) > 10                      # the buffer is saved with the state
+    assert len(saved["preview"]["s"]) > 10                   # the buffer is saved with the state
     assert _stale_warm_start_changes_the_replay(m, inputs, saved, warm_after, a, n_save)
 
 def test_bad_configuration(params):

@@ -98,7 +98,7 @@ from . import statics
 from .config import ModelConfig
 from .integrator import GridState, MidpointIntegrator
 from .modes import free_rim_matrix, modes_of
-from .road_contact import RoadContact
+from .road_contact import PreviewRoad, RoadContact
 
 _INPUT_NAMES = ("road_height", "axle_x", "axle_z", "speed", "drive_torque")
 _M = MAX_ABS_INPUT
@@ -467,7 +467,10 @@ class CoupledTireModel:
     def get_state(self):
         """Snapshot of all hidden state (picklable); :meth:`set_state` restores it bit-identically."""
         state = {"st": self._st.copy(), "out": self.output_vector.copy(), "initialised": self._initialised}
-        state["preview"] = copy.deepcopy(self.preview)
+        # the preview buffer as plain arrays: the FMU's state format (fmu_build/fmu_state.py) writes data, not objects
+        preview = self.preview
+        state["preview"] = None if preview is None else {"s": preview.s.copy(), "z": preview.z.copy(),
+                                                         "keep_behind": preview.keep_behind}
         # warm starts of the contact solvers affect the converged result only below the Newton tolerance;
         # they are saved too so that a restored run is bit-identical
         state["warm"] = copy.deepcopy(self.road_contact.warm_states())
@@ -480,7 +483,13 @@ class CoupledTireModel:
         self.output_vector[:] = state["out"]
         self._initialised = state["initialised"]
         self._w[rs.W_PHASE] = self._w[rs.W_HAVE_C] = 0.0
-        self.road_contact.preview = state["preview"]
+        buffered = state["preview"]
+        if buffered is None:
+            self.road_contact.preview = None
+        else:
+            preview = PreviewRoad(buffered["keep_behind"])
+            preview.s, preview.z = buffered["s"], buffered["z"]
+            self.road_contact.preview = preview
         self.road_contact.set_warm_states(state.get("warm", {}))
 
     # ---- linearisation --------------------------------------------------------------------------------

@@ -9,7 +9,8 @@ Checks (TireRing; the QuarterCar FMU gets the applicable subset):
   XSD shipped with fmpy (lxml); every unit used is defined and every Real has one;
 - a run logged with fmpy's ``fmiCallLogger`` in which every FMI call returns fmi2OK;
 - reset-and-rerun on one instance is bit-identical; FMU state get/set and serialise/deserialise (also into
-  a second instance) continue bit-identically; two instances interleaved equal each run alone;
+  a second instance) continue bit-identically in every contact regime (flat-road table, compiled solve on a
+  cleat, Python route, preview road: :func:`state_scenarios`); two instances interleaved equal each run alone;
 - the bad-input matrix: each case gives its documented status and a message naming variable and value,
   outputs stay finite, and a discarded step leaves the state untouched;
 - the declared capability flags match what works; optionally: no RSS growth over many steps.
@@ -216,12 +217,49 @@ def check_reset_rerun(fmu_path: Path, model: str) -> tuple[bool, str]:
     return _identical(a, b), f"{a.shape[1]} steps, max |diff| = {_max_diff(a, b):.3g} (must be bit-identical)"
 
 
+def state_scenarios(model: str, n_steps: int = 40, dt: float = 1e-3) -> dict[str, Scenario]:
+    """The reference runs of the state round trip, one per contact regime (TireRing), each with its obstacle
+    under the footprint at the save (step 20 of 40, 0.167 m rolled at 30 km/h):
+
+    - ``flat-road table``: :func:`reference_scenario` (a uniform road-height undulation: no contact solve);
+    - ``cleat, compiled solve``: a 10 x 20 mm rectangular cleat, which the compiled step solves itself;
+    - ``trapezoidal cleat, Python route``: solved by ``RoadContact.contact`` (NEED_CONTACT);
+    - ``preview road``: a 5 mm step in the preview input, buffered 0.15 m ahead, under the footprint at the save.
+
+    In the three solve regimes the contact solvers' warm starts are part of the state: a continuation restored
+    without them differs by ~1e-10 N (``tests/models/test_coupled.py``).  QuarterCar: the reference run only.
+    """
+    ref = reference_scenario(model, n_steps, dt)
+    if model != "TireRing":
+        return {"reference": ref}
+    at = float(ref.inputs["speed"][0]) * 20 * dt            # the axle over the obstacle at the save
+    t = np.arange(n_steps) * dt
+
+    def variant(parameters: dict, **inputs) -> Scenario:
+        return Scenario({**ref.parameters, **parameters}, {**ref.inputs, **inputs}, list(ref.outputs), dt)
+
+    return {
+        "flat-road table": ref,
+        "cleat, compiled solve": variant({"road_profile": f"rectangular_cleat:height=0.01,width=0.02,position={at!r}"}),
+        "trapezoidal cleat, Python route": variant(
+            {"road_profile": f"trapezoidal_cleat:height=0.01,top_width=0.01,ramp_length=0.01,position={at!r}"}),
+        "preview road": variant({"road_height_mode": "preview", "preview_distance": 0.15},
+                                road_height=np.where(t >= 2 * dt, 0.005, 0.0)),
+    }
+
+
 def check_state_round_trip(fmu_path: Path, model: str) -> tuple[bool, str]:
+    """:func:`state_round_trip` in every regime of :func:`state_scenarios`."""
+    results = [(name, *state_round_trip(fmu_path, model, sc)) for name, sc in state_scenarios(model).items()]
+    return all(ok for _name, ok, _detail in results), "; ".join(f"{name}: {detail}" for name, _ok, detail in results)
+
+
+def state_round_trip(fmu_path: Path, model: str, sc: Scenario | None = None) -> tuple[bool, str]:
     """Save at step 20, run to 40 (A); restore, run to 40 (B); deserialise, run (C); into instance 2 (D).
 
     A, B and C must be bit-identical; D (another instance) must agree to CROSS_INSTANCE_RTOL relative.
     """
-    sc = reference_scenario(model)
+    sc = sc or reference_scenario(model)
     n, m = len(next(iter(sc.inputs.values()))), 20
     with FmuRunner(fmu_path, "state1") as inst, FmuRunner(fmu_path, "state2") as other:
         _start(inst, sc)
