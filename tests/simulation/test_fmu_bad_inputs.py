@@ -54,3 +54,24 @@ def test_fixed_parameter_after_initialisation_is_ignored_with_warning(tire_fmu_p
         assert inst.get(["k_u"])["k_u"] != 5.0e5
         assert any(status == 1 and "k_u" in text for status, _c, text in inst.messages)
         inst.step(1e-3)
+
+
+def test_matrix_covers_every_input_with_every_bad_value():
+    """The matrix is generated from the interface: each input of INPUTS x {NaN, +inf, -inf, below its minimum,
+    above its maximum}, before a step and at initialisation, each expecting fmi2Error and a message that names the
+    variable and the value (so an input added to the interface is covered without an edit here)."""
+    import math
+
+    from tire_fmu.interface import INPUTS
+
+    cases = {c.name: c for c in fv.tire_bad_input_matrix()}
+    for name, var in INPUTS.items():
+        values = [v for _label, v in fv.bad_input_values(name)]
+        assert len(values) == 5 and math.isnan(values[0]) and values[1:3] == [math.inf, -math.inf]
+        assert values[3] < var.minimum and values[4] > var.maximum
+        for label, value in fv.bad_input_values(name):
+            for where, field in (("", "step_inputs"), (" at initialisation", "init_inputs")):
+                case = cases[f"{name} {label}{where}"]
+                assert case.status == "Error" and case.must_contain == (name, repr(value))
+                (given,) = getattr(case, field).items()
+                assert given[0] == name and repr(given[1]) == repr(value)

@@ -367,22 +367,45 @@ def _airborne(out: dict) -> tuple[bool, str]:
     return out["Fz"] == 0.0 and out["contact_length"] == 0.0, f"Fz = {out['Fz']!r} N (must be exactly 0)"
 
 
-def tire_bad_input_matrix() -> list[BadCase]:
-    """The documented bad-input behaviour of TireRing (see the slave's module docstring / README)."""
+def bad_input_values(name: str) -> list[tuple[str, float]]:
+    """(label, value) of the bad values of input ``name`` (:data:`tire_fmu.interface.INPUTS`): NaN, +inf, -inf,
+    and just outside each bound of its range (the bound minus / plus half its magnitude, at least 1)."""
+    from ..interface import INPUTS
+
+    var = INPUTS[name]
     nan, inf = float("nan"), float("inf")
-    cases = [
-        BadCase("NaN axle_z", "Error", ("axle_z", "nan"), step_inputs={"axle_z": nan}),
-        BadCase("NaN road_height", "Error", ("road_height", "nan"), step_inputs={"road_height": nan}),
-        BadCase("+inf speed", "Error", ("speed", "inf"), step_inputs={"speed": inf}),
-        BadCase("-inf axle_x", "Error", ("axle_x", "-inf"), step_inputs={"axle_x": -inf}),
-        BadCase("NaN drive_torque", "Error", ("drive_torque", "nan"), step_inputs={"drive_torque": nan}),
-        BadCase("negative speed", "Error", ("speed", "-1.0"), step_inputs={"speed": -1.0}),
-        BadCase("speed above the model's range", "Error", ("speed", "150.0"), step_inputs={"speed": 150.0}),
+    values = [("NaN", nan), ("+inf", inf), ("-inf", -inf)]
+    if var.minimum is not None:
+        low = var.minimum - max(0.5 * abs(var.minimum), 1.0)
+        values.append((f"{low!r} below its minimum", low))
+    if var.maximum is not None:
+        high = var.maximum + max(0.5 * abs(var.maximum), 1.0)
+        values.append((f"{high!r} above its maximum", high))
+    return values
+
+
+def tire_bad_input_matrix() -> list[BadCase]:
+    """The documented bad-input behaviour of TireRing (see the slave's module docstring / README).
+
+    Every input of :data:`tire_fmu.interface.INPUTS` x {NaN, +inf, -inf, below its minimum, above its maximum}
+    (:func:`bad_input_values`), set before a step (the per-step check of ``TireInstance.do_step``) and before
+    leaving initialisation (the initial equilibrium's check): fmi2Error with a message naming the variable and
+    the value; then the physical bad inputs and the step sizes, parameters and configuration.
+    """
+    from ..interface import INPUTS
+
+    nan = float("nan")
+    cases = []
+    for name in INPUTS:
+        for label, value in bad_input_values(name):
+            cases.append(BadCase(f"{name} {label}", "Error", (name, repr(value)), step_inputs={name: value}))
+            cases.append(BadCase(f"{name} {label} at initialisation", "Error", (name, repr(value)),
+                                 init_inputs={name: value}))
+    cases += [
         BadCase("airborne (axle 1 m above road)", "OK", init_inputs={"axle_z": 1.0}, step_inputs={"axle_z": 1.0},
                 check=_airborne),
         BadCase("deep penetration (axle 5 cm above road)", "Error", ("axle_z", "0.05"),
                 step_inputs={"axle_z": 0.05}),
-        BadCase("NaN axle_z at initialisation", "Error", ("axle_z", "nan"), init_inputs={"axle_z": nan}),
     ]
     for dt in (1e-6, 1e-5, 1e-4, 1e-3, 1e-2, 1e-1, 1.0):
         cases.append(BadCase(f"communication step {dt:g} s", "OK", dt=dt))
