@@ -532,13 +532,20 @@ def _recovery_problems(inst: FmuRunner, sc: Scenario, model: str) -> list[str]:
     problems = []
     if model == "TireRing" and inst.wants_to_terminate() is True:  # pythonfmu's QuarterCar says True
         problems.append("fmi2GetBooleanStatus(fmi2Terminated) is true after a recoverable Discard")
+    diff = _continuation_difference(inst, sc)
+    if diff is not None:
+        problems.append(f"state not rolled back (max |diff| {diff:.3g})")
+    return problems
+
+
+def _continuation_difference(inst: FmuRunner, sc: Scenario) -> float | None:
+    """Steps 3-5 from the instance's current state against a clean run's: None if bit-identical, else the max
+    difference."""
     cont = _steps(inst, sc, 3, 6)
     inst.reset()
     _start(inst, sc)
     clean = _steps(inst, sc, 0, 6)[3:]
-    if not _identical(cont, clean):
-        problems.append(f"state not rolled back (max |diff| {_max_diff(cont, clean):.3g})")
-    return problems
+    return None if _identical(cont, clean) else _max_diff(cont, clean)
 
 
 def _error_recovery_problems(inst: FmuRunner, sc: Scenario, saved, case: BadCase) -> list[str]:
@@ -560,12 +567,9 @@ def _error_recovery_problems(inst: FmuRunner, sc: Scenario, saved, case: BadCase
         return problems + ["no state saved before the faulty step"]
     inst.set_state(saved, time=3 * sc.dt)
     inst.free_state(saved)
-    cont = _steps(inst, sc, 3, 6)
-    inst.reset()
-    _start(inst, sc)
-    clean = _steps(inst, sc, 0, 6)[3:]
-    if not _identical(cont, clean):
-        problems.append(f"fmi2SetFMUstate did not restore the state (max |diff| {_max_diff(cont, clean):.3g})")
+    diff = _continuation_difference(inst, sc)
+    if diff is not None:
+        problems.append(f"fmi2SetFMUstate did not restore the state (max |diff| {diff:.3g})")
     return problems
 
 
