@@ -14,9 +14,11 @@ the unique names in their code, in the order they are compiled), the build runs 
 and :func:`_without_type_annotations` leaves out of each cache file the type annotation numba stores for
 ``inspect_types()`` -- a text dump of the typed IR that holds the source file's path (a temporary folder of the
 build) and ``repr``s with memory addresses (``<function searchsorted at 0x7ff83b32c540>``), the only bytes in
-which two builds' cache files differ (measured: 31 of 135 files by addresses, all by the path).  Loading the
-code does not use it.  It prints one JSON line: the scenarios, the number of specialisations compiled and
-whether the annotations were left out.  It runs no master and imports no fmpy: the FMI layer adds no kernels.
+which two builds' cache files differ (measured: each of the 69 data files by the path, 31 of them also by
+addresses; the 66 index files not at all).  Loading the code does not use it.  It prints one JSON line: the
+scenarios, the number of specialisations compiled and whether the annotations were left out.  It runs no master
+and imports no fmpy: the FMI layer adds no kernels.  A new route of the model (a new input, road or contact kind)
+needs its scenario here, or a fresh process compiles that route at its first use.
 """
 
 from __future__ import annotations
