@@ -75,3 +75,22 @@ def test_vertical_free_decay_is_the_sidewall_damping(params):
     mu = (1 + h * lam / 2) / (1 - h * lam / 2)
     assert s_fit == pytest.approx(-math.log(abs(mu)) / h, rel=0.01)
     assert w_fit == pytest.approx(cmath.phase(mu) / h, rel=0.01)
+
+
+def test_free_rim_matrix_is_two_masses_on_the_sidewall_without_contact(params):
+    """With no contact and at rest (y = 0) the rim-free system is, in each direction, the belt m_b and the rim m_a
+    on the sidewall spring and damper (k_bx, c_bx; k_bz, c_bz): one rigid-body pair (lambda = 0) and one relative
+    mode lambda = -sigma +- i sqrt(w0^2 - sigma^2) with w0^2 = k / mu, sigma = c / (2 mu), mu = m_a m_b / (m_a +
+    m_b) (closed form).  Every entry of Eq. (3.113)'s rows enters these two eigenvalue pairs; rel. 1e-9 is
+    eigenvalue round-off."""
+    ring = RigidRing(params, params.R, gravity=0.0, airborne_time=5e-4)
+    c = ContactForces.none()
+    y = np.zeros(9)
+    J = ring.rhs_and_jacobian(y, 0.0, 0.0, 0.0, 0.0, c)[1]
+    A = free_rim_matrix(J, y, params, ring.contact_column(y, c))
+    eig = np.linalg.eigvals(A)
+    mu = params.m_a * params.m_b / (params.m_a + params.m_b)
+    for k, cd in ((params.k_bx, params.c_bx), (params.k_bz, params.c_bz)):
+        sigma = cd / (2 * mu)
+        lam = complex(-sigma, math.sqrt(k / mu - sigma ** 2))
+        assert np.min(np.abs(eig - lam)) < 1e-9 * abs(lam), (lam, eig)

@@ -56,3 +56,14 @@ def test_multi_output_and_dicts_and_pdf():
     assert res.mean[1] == pytest.approx(3.0, rel=0.03)  # E[b^2] = 9/3
     y, dens = res.pdf(np.array([1.0]), output=0)
     assert dens[0] == pytest.approx(stats.norm(1.0, 2.0).pdf(1.0), rel=0.05)
+
+
+def test_small_sample_statistics_are_the_unbiased_estimators():
+    """On 5 samples the estimators' conventions show (at 2e5 samples ddof 0 and 1 differ by 2.5e-6, below any
+    tolerance above): std is the sample standard deviation with ddof = 1, the standard error std / sqrt(n), the
+    mean the plain average -- checked against the outputs themselves, to round-off."""
+    res = uq.monte_carlo(linear, JOINT, 5, seed=3, vectorized=True)
+    y = res.outputs
+    assert res.mean == pytest.approx(y.sum() / 5, rel=1e-14)
+    assert res.std == pytest.approx(np.sqrt(np.sum((y - y.mean()) ** 2) / 4), rel=1e-14)
+    assert res.standard_error == pytest.approx(res.std / np.sqrt(5), rel=1e-14)
