@@ -38,6 +38,7 @@ import subprocess
 import sys
 import sysconfig
 import tempfile
+import warnings
 import zipfile
 from pathlib import Path
 from typing import Callable
@@ -162,7 +163,7 @@ def _carried_compile_cache(entries: dict[str, bytes], runtime: dict, quiet: bool
     not values, so every set's FMU carries the same cache.
 
     Raises:
-        BuildError: the warm-up failed (its output is in the message).
+        BuildError: the warm-up failed (its output is in the message); the build then carries no cache.
     """
     from tire_fmu.parameters import DEFAULT_SET
     from tire_fmu.physics._jit import cache_root
@@ -366,7 +367,8 @@ def build_fmu(out_dir: str | Path = "dist", model: str = "TireRing", *,
         parameter_set: TireRing only: the built-in parameter set whose values are the parameters' start values
             (default: :data:`tire_fmu.parameters.DEFAULT_SET`).
         compile_cache: TireRing only: carry the compiled kernels (``resources/numba_cache``, see
-            :func:`_carried_compile_cache`); False builds the FMU without them (its first use then compiles).
+            :func:`_carried_compile_cache`); False builds the FMU without them (its first use then compiles), as
+            does a failed warm-up (with a warning saying why).
 
     Raises:
         BuildError: unknown model or parameter set, missing unit/description, no C compiler, pythonfmu failure.
@@ -433,8 +435,6 @@ def _tire_ring_entries(parameter_set: str | None, compile_cache: bool = True, qu
     runtime = {"format": 1, "model_identifier": "TireRing", "guid": "", "package": package,
                "slave_module": "fmu_slave", "model": "coupled", "parameter_set": chosen,
                "requires": list(HOST_REQUIREMENTS), "python": ">=3.10"}
-    if compile_cache:
-        runtime["compile_cache"] = {"path": CARRIED_CACHE, "module": SEED_MODULE}
     entries["resources/fmu_runtime.json"] = _runtime_json(runtime)
     with tempfile.TemporaryDirectory(prefix="tire_fmu_build_") as tmp:
         entries["binaries/linux64/TireRing.so"] = compile_native("TireRing", Path(tmp))
@@ -442,7 +442,18 @@ def _tire_ring_entries(parameter_set: str | None, compile_cache: bool = True, qu
         if dll is not None:
             entries["binaries/win64/TireRing.dll"] = dll
     if compile_cache:
-        entries.update(_carried_compile_cache(entries, runtime, quiet))
+        try:
+            carried = _carried_compile_cache(entries, runtime, quiet)
+        except BuildError as exc:
+            # the FMU still works (its first use compiles): build it, and say loudly why it is slow to start
+            message = f"the FMU carries no compile cache, its first use will compile every kernel: {exc}"
+            print(f"[build] TireRing: {message}", file=sys.stderr)
+            warnings.warn(message, stacklevel=2)
+            carried = {}
+        if carried:
+            entries.update(carried)
+            runtime["compile_cache"] = {"path": CARRIED_CACHE, "module": SEED_MODULE}
+            entries["resources/fmu_runtime.json"] = _runtime_json(runtime)
 
     slave = TireRing(parameter_set=chosen)
     options = {"needsExecutionTool": True, "canHandleVariableCommunicationStepSize": True,

@@ -214,6 +214,20 @@ def test_the_carried_cache_files_do_not_depend_on_the_build_folder(tmp_path):
     assert blank[0] == blank[1] and len(blank[0]) == 1
 
 
+def test_a_failed_warm_up_builds_the_fmu_without_the_cache_and_says_why(tmp_path, monkeypatch):
+    import fmu_build.build as build
+
+    def fail(*args, **kwargs):
+        raise BuildError("compiling the kernels failed: forced")
+
+    monkeypatch.setattr(build, "_carried_compile_cache", fail)
+    with pytest.warns(UserWarning, match="no compile cache.*forced"):
+        path = build_fmu(tmp_path, probe=lambda p: (True, "not probed"), quiet=True)
+    with zipfile.ZipFile(path) as zf:
+        assert not [n for n in zf.namelist() if n.startswith("resources/numba_cache/")]
+        assert "compile_cache" not in json.loads(zf.read("resources/fmu_runtime.json"))
+
+
 def test_failed_state_probe_declares_no_state_support(tmp_path):
     path = build_fmu(tmp_path, probe=lambda p: (False, "forced failure"), quiet=True)
     cs = etree.fromstring(read_model_description_bytes(path)).find("CoSimulation")
