@@ -205,3 +205,22 @@ def test_halving_the_internal_step_changes_rfv_by_less_than_0p1_percent(lsu):
     a = evaluate_lsu(settings, run, "python")["rfv"].peak_to_peak
     b = evaluate_lsu(dict(settings, internal_step=settings["internal_step"] / 2), run, "python")["rfv"].peak_to_peak
     assert abs(a - b) / b < 1e-3
+
+
+def test_lsu_analysis_defaults_are_the_thesis_machine():
+    """Sec. 4.2.2: the RFV is read after an 8th-order Butterworth low-pass at 12x the rotation frequency.  A scenario
+    that leaves [analysis] out gets that machine (the schema's defaults), the same as the shipped LSU scenarios
+    state explicitly and as force_variation's own defaults (a mutation probe: a default of 11 passed every test,
+    as both shipped scenarios set 12)."""
+    import copy
+    import inspect
+
+    for name in ("lsu_60rpm", "pcm_lsu"):
+        spec = copy.deepcopy(load_scenario(name))
+        assert (spec["analysis"]["lowpass_harmonic"], spec["analysis"]["lowpass_order"]) == (12.0, 8)
+        for key in ("lowpass_harmonic", "lowpass_order"):
+            del spec["analysis"][key]
+        _settings, run = lsu_settings(spec)
+        assert (run["lowpass_harmonic"], run["lowpass_order"]) == (12.0, 8)
+    defaults = inspect.signature(force_variation).parameters
+    assert (defaults["lowpass_harmonic"].default, defaults["order"].default, defaults["n_harmonics"].default) == (12.0, 8, 12)

@@ -5,6 +5,7 @@ from __future__ import annotations
 import pytest
 
 from tire_fmu.simulation import validate as fv
+from tire_fmu.simulation.fmu_runner import FmuRunner
 from waits import HANG_TIMEOUT_S
 
 STATIC = [fv.check_fmpy_validation, fv.check_xsd, fv.check_units]
@@ -116,3 +117,32 @@ def test_model_description_matches_the_interface(tire_fmu_path):
             if got[key] != want[key]:
                 problems.append(f"{v.name}.{key}: modelDescription {got[key]!r}, interface {want[key]!r}")
     assert not problems, "\n".join(problems)
+
+
+def test_set_fmu_state_restores_the_last_successful_time(tire_fmu_path):
+    """fmi2GetRealStatus(fmi2LastSuccessfulTime) after fmi2SetFMUstate is the time of the restored state (FMI 2.0:
+    the state includes the time), after a plain get/set and after serialise/deserialise, not the time the instance
+    had reached nor 0 (a mutation probe: the slave saving 0.0 as the state's time passed every other test)."""
+    import ctypes
+
+    from fmpy.fmi2 import fmi2LastSuccessfulTime
+
+    def last_successful_time(inst) -> float:
+        value = ctypes.c_double(-1.0)
+        assert inst.fmu.dll.fmi2GetRealStatus(inst.fmu.component, fmi2LastSuccessfulTime, ctypes.byref(value)) == 0
+        return value.value
+
+    sc = fv.reference_scenario("TireRing", n_steps=10)
+    with FmuRunner(tire_fmu_path, "last_time") as inst:
+        fv._start(inst, sc)
+        fv._steps(inst, sc, 0, 5)
+        saved_time = last_successful_time(inst)
+        assert saved_time == pytest.approx(5e-3, rel=1e-12)
+        state = inst.get_state()
+        restored = inst.deserialize_state(inst.serialize_state(state))
+        fv._steps(inst, sc, 5, 10)
+        assert last_successful_time(inst) == pytest.approx(10e-3, rel=1e-12)
+        for s in (state, restored):
+            inst.set_state(s, time=5e-3)
+            assert last_successful_time(inst) == saved_time
+            inst.free_state(s)
