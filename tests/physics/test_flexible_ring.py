@@ -88,3 +88,23 @@ def test_undamped_rotating_ring_deflects_under_a_fixed_load_as_at_rest(params):
     u0 = RingCompliance(params, 0.0).displacements(nodes, loads)[0, 0]
     u90 = RingCompliance(params, 25.0 / params.R).displacements(nodes, loads)[0, 0]
     assert abs(u90 - u0) < 5e-3 * abs(u0)
+
+
+@pytest.mark.parametrize("omega", [0.0, 26.0, 78.0])
+def test_modal_mass_and_damping_are_the_mode_shapes_energies(params, omega):
+    """Eq. (3.71)'s modal mass and damping from the inextensible mode shape itself (Rayleigh): with v = cos(n phi)
+    and u = -dv/dphi = n sin(n phi) (Eq. 3.66), kinetic energy rho A (u'^2 + v'^2) / 2 and dissipation of the
+    foundation's dampers (c_u u'^2 + c_v v'^2) / 2 per unit length, integrated over the ring (1024-point
+    trapezoidal rule, exact for these trigonometric polynomials) and divided by the integral of v^2:
+    m_n = (1 + n^2) rho A, c_n = n^2 c_u + c_v.  Rel. 1e-12: the quadrature's round-off.  And the phase of the
+    steady response (3.83) is atan2(n Omega c_n, M_n - G_n).  (A mutation probe: c_n = n c_u + c_v passed.)"""
+    c = modal_coefficients(params, omega, 8)
+    phi = 2 * np.pi * np.arange(1024) / 1024
+    rhoA = params.rho * params.b * params.h
+    for i, n in enumerate(range(1, 9)):
+        v, u = np.cos(n * phi), n * np.sin(n * phi)
+        norm = np.sum(v * v)
+        assert c.m_n[i] == pytest.approx(rhoA * np.sum(u * u + v * v) / norm, rel=1e-12)
+        assert c.c_n[i] == pytest.approx(np.sum(params.c_u * u * u + params.c_v * v * v) / norm, rel=1e-12)
+    M = -(c.n * omega) ** 2 * c.m_n + c.k_n
+    assert np.allclose(c.phase, np.arctan2(c.n * c.c_n * omega, M - c.n * c.g_n * omega), rtol=1e-12, atol=0.0)
