@@ -6,7 +6,8 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
-from tire_fmu.interface import CONFIG, INPUTS, OUTPUTS, all_variables, variables_markdown
+from tire_fmu.interface import (CONFIG, INPUTS, LEGACY_INPUTS, LEGACY_OUTPUTS, OUTPUTS, all_variables,
+                                variables_markdown)
 from tire_fmu.parameters import PARAMETER_SPECS, load_parameter_set
 
 REPO = Path(__file__).resolve().parents[1]
@@ -23,9 +24,16 @@ def test_every_variable_has_a_unit_description_and_range():
 
 def test_variable_order_and_sets():
     names = list(all_variables())
-    assert names[:len(INPUTS)] == list(INPUTS)
+    assert names[:len(LEGACY_INPUTS)] == list(LEGACY_INPUTS) == list(INPUTS)[:len(LEGACY_INPUTS)]
     assert set(PARAMETER_SPECS) <= set(names) and set(CONFIG) <= set(names) and set(OUTPUTS) <= set(names)
-    assert names[-1] == "error_message"
+    assert set(INPUTS) <= set(names)
+    # issue 22: the out-of-plane inputs and outputs come after every variable of the interface before them, so the
+    # value references (index in this order) of today's variables are unchanged; error_message keeps its own
+    new = [n for n in names if n in INPUTS or n in OUTPUTS][len(LEGACY_INPUTS) + len(LEGACY_OUTPUTS):]
+    assert names[names.index("error_message") + 1:] == new
+    assert new == [n for n in INPUTS if n not in LEGACY_INPUTS] + [n for n in OUTPUTS if n not in LEGACY_OUTPUTS]
+    assert names[len(LEGACY_INPUTS):len(LEGACY_INPUTS) + len(LEGACY_OUTPUTS)] == list(LEGACY_OUTPUTS)
+    assert names.index("error_message") == len(names) - len(new) - 1
 
 
 def test_check_names_variable_value_and_range():
@@ -52,6 +60,12 @@ def test_inputs_and_outputs_are_the_documented_si_contract():
         "omega": ("output", "rad/s", None, None), "contact_length": ("output", "m", 0.0, None),
         "loaded_radius": ("output", "m", None, None), "belt_x": ("output", "m", None, None),
         "belt_z": ("output", "m", None, None),
+        # out-of-plane (issue 22)
+        "lateral_velocity": ("input", "m/s", -100.0, 100.0), "camber": ("input", "rad", -0.5, 0.5),
+        "yaw_rate": ("input", "rad/s", -100.0, 100.0), "mu_scale": ("input", "1", 0.05, 5.0),
+        "Fy": ("output", "N", None, None), "Mx": ("output", "N.m", None, None), "Mz": ("output", "N.m", None, None),
+        "slip_angle": ("output", "rad", None, None), "slip_ratio": ("output", "1", None, None),
+        "camber_contact": ("output", "rad", None, None),
     }
     got = {v.name: (v.causality, v.unit, v.minimum, v.maximum) for v in (*INPUTS.values(), *OUTPUTS.values())}
     assert got == contract

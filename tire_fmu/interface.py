@@ -100,7 +100,8 @@ def _real(name, causality, unit, start, lo, hi, description):
 
 
 #: Magnitude limits of the inputs the model accepts (beyond them the ring model is meaningless).
-MAX_ABS_INPUT = {"road_height": 10.0, "axle_x": 1e7, "axle_z": 10.0, "speed": 100.0, "drive_torque": 1e5}
+MAX_ABS_INPUT = {"road_height": 10.0, "axle_x": 1e7, "axle_z": 10.0, "speed": 100.0, "drive_torque": 1e5,
+                 "lateral_velocity": 100.0, "camber": 0.5, "yaw_rate": 100.0}
 _M = MAX_ABS_INPUT
 
 INPUTS: dict[str, Variable] = {v.name: v for v in (
@@ -117,7 +118,27 @@ INPUTS: dict[str, Variable] = {v.name: v for v in (
           "Axle speed over the road surface [m/s] (drum surface speed on a rig), >= 0"),
     _real("drive_torque", "input", "N.m", 0.0, -_M["drive_torque"], _M["drive_torque"],
           "Torque on the rim about +y [N.m], > 0 drives forward; 0 = free rolling"),
+    # out-of-plane inputs (issue 22), appended after today's; their value references follow every variable of
+    # today's interface (all_variables), so today's value references are unchanged
+    _real("lateral_velocity", "input", "m/s", 0.0, -_M["lateral_velocity"], _M["lateral_velocity"],
+          "Lateral velocity V_y of the wheel centre over the road in the wheel frame [m/s] (C-axis y, to the left of "
+          "the wheel heading; steer is the master's rotation of its velocity into the wheel frame); the slip angle "
+          "is alpha = -atan(V_y/abs(speed)) (ISO 8855): V_y < 0 (moving right) gives alpha > 0 and Fy > 0"),
+    _real("camber", "input", "rad", 0.0, -_M["camber"], _M["camber"],
+          "Camber (inclination) of the wheel plane to the road normal [rad], rotation about +x (C-axis): > 0 leans "
+          "the top of the wheel to -y (right), camber thrust then to -y; a side-dependent 'top outward' camber is "
+          "the master's conversion; held over the step (roll rate 0)"),
+    _real("yaw_rate", "input", "rad/s", 0.0, -_M["yaw_rate"], _M["yaw_rate"],
+          "Yaw rate of the wheel (rim) about the road normal +z [rad/s], counter-clockwise positive: turn slip of "
+          "the brush through the belt's yaw rate"),
+    _real("mu_scale", "input", "1", 1.0, 0.05, 5.0,
+          "Scale on the friction coefficient mu of the parameter set [1] (wet or split-mu patches): the friction "
+          "limit of both the longitudinal and the lateral brush is mu_scale mu F_z; 1 = the set's mu"),
 )}
+
+#: today's inputs and outputs (before issue 22): their value references are 0 .. in all_variables order
+LEGACY_INPUTS = ("road_height", "axle_x", "axle_z", "speed", "drive_torque")
+LEGACY_OUTPUTS = ("Fx", "Fz", "My", "omega", "contact_length", "loaded_radius", "belt_x", "belt_z")
 
 OUTPUTS: dict[str, Variable] = {v.name: v for v in (
     _real("Fx", "output", "N", None, None, None, "Longitudinal force of the tire on the axle [N], forward positive"),
@@ -134,6 +155,25 @@ OUTPUTS: dict[str, Variable] = {v.name: v for v in (
           "Longitudinal position of the belt (rigid ring) centre [m], axle_x frame"),
     _real("belt_z", "output", "m", None, None, None,
           "Height of the belt (rigid ring) centre above the road reference plane [m]"),
+    # out-of-plane outputs (issue 22), appended; TYDEX C-axis at the wheel centre as the outputs above (the W-axis
+    # at the contact differs by the camber rotation about x, first order neglected, and by the lever R_l in Mx)
+    _real("Fy", "output", "N", None, None, None,
+          "Lateral force of the tire on the axle [N], C-axis y (to the left): > 0 for a positive slip angle "
+          "(cornering force), < 0 for positive camber (camber thrust towards the lean)"),
+    _real("Mx", "output", "N.m", None, None, None,
+          "Overturning moment of the tire on the rim about +x at the wheel centre [N.m] (C-axis): steady "
+          "Mx = R_l Fy + Mx_W (+ R_l gamma_b Fz), with Mx_W = y_p Fz the lateral shift y_p of the pressure centre"),
+    _real("Mz", "output", "N.m", None, None, None,
+          "Aligning moment of the tire on the rim about +z [N.m] (C-axis = W-axis z to first order): "
+          "Mz = -t Fy with the pneumatic trail t > 0, i.e. < 0 for a positive slip angle below the limit"),
+    _real("slip_angle", "output", "rad", None, None, None,
+          "Kinematic slip angle of the wheel centre alpha = -atan(lateral_velocity/abs(speed)) [rad] (ISO 8855); 0 at "
+          "standstill"),
+    _real("slip_ratio", "output", "1", None, None, None,
+          "Practical longitudinal slip kappa = (R_e omega - speed)/abs(speed) [1] with R_e = R (rim spin omega), "
+          "> 0 driving; 0 at standstill"),
+    _real("camber_contact", "output", "rad", None, None, None,
+          "Camber the brush sees [rad]: the input camber plus the belt's roll relative to the rim (about +x)"),
 )}
 
 ROAD_HEIGHT_MODES = ("uniform", "preview")
@@ -200,7 +240,11 @@ def all_variables(defaults: TireParameters | None = None) -> dict[str, Variable]
         params = {k: Variable(**{**v.__dict__, "start": getattr(defaults, k)}) for k, v in params.items()}
         inputs = {**INPUTS, "axle_z": Variable(**{**INPUTS["axle_z"].__dict__,
                                                  "start": free_radius_start(defaults)})}
-    return {**inputs, **OUTPUTS, **params, **CONFIG, **DIAGNOSTICS}
+    # today's variables first (their value references unchanged), the out-of-plane inputs and outputs appended
+    new_in = {k: v for k, v in inputs.items() if k not in LEGACY_INPUTS}
+    new_out = {k: v for k, v in OUTPUTS.items() if k not in LEGACY_OUTPUTS}
+    return {**{k: inputs[k] for k in LEGACY_INPUTS}, **{k: OUTPUTS[k] for k in LEGACY_OUTPUTS}, **params, **CONFIG,
+            **DIAGNOSTICS, **new_in, **new_out}
 
 
 def free_radius_start(params: TireParameters) -> float:
@@ -224,7 +268,8 @@ class ModelInputError(ValueError):
 class StepOutputs:
     """Outputs of a tire model at one instant (SI units, package frame; see the module docstring).
 
-    The first fields are :data:`OUTPUTS`; the last three are diagnostics of the contact (not FMU outputs).
+    The fields are :data:`OUTPUTS` and three diagnostics of the contact (Fz_contact, Fx_contact, n_contact: not FMU
+    outputs), in the order of the models' output vectors.
     """
 
     time: float
@@ -239,6 +284,13 @@ class StepOutputs:
     Fz_contact: float
     Fx_contact: float
     n_contact: int
+    # out-of-plane outputs (issue 22; 0 for a model without the layer)
+    Fy: float = 0.0
+    Mx: float = 0.0
+    Mz: float = 0.0
+    slip_angle: float = 0.0
+    slip_ratio: float = 0.0
+    camber_contact: float = 0.0
 
     def as_dict(self) -> dict:
         return dict(self.__dict__)

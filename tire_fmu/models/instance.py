@@ -94,6 +94,9 @@ def _variables(parameter_set: str) -> tuple[dict, dict]:
 # the inputs' valid ranges for do_step's comparisons (INPUTS' minimum and maximum)
 _RH, _AX, _AZ, _V, _TQ = ((INPUTS[n].minimum, INPUTS[n].maximum)
                           for n in ("road_height", "axle_x", "axle_z", "speed", "drive_torque"))
+# the out-of-plane inputs (issue 22) of a model that declares them (OUT_OF_PLANE_INPUTS), in that order
+_VY, _CAM, _YAW, _MUS = ((INPUTS[n].minimum, INPUTS[n].maximum)
+                         for n in ("lateral_velocity", "camber", "yaw_rate", "mu_scale"))
 _INPUT_NAMES = frozenset(INPUTS)
 _NAME_CACHE_MAX = 64        # variable lists remembered by values_of / set_many
 
@@ -136,6 +139,8 @@ class TireInstance:
         self._out_index: dict[str, int] = {}
         self._live = False
         self._plans: dict[tuple, tuple | None] = {}
+        self._layer_names: tuple = ()
+        self._layer = False
 
     # ---- variable access -------------------------------------------------------------------------------------
     def get(self, name: str) -> Any:
@@ -270,15 +275,25 @@ class TireInstance:
                               f"fmi2SetFMUstate restores an earlier time)")
         v = self.values
         rh, ax, az, sp, tq = v["road_height"], v["axle_x"], v["axle_z"], v["speed"], v["drive_torque"]
+        vy, cam, yaw, mus = v["lateral_velocity"], v["camber"], v["yaw_rate"], v["mu_scale"]
         # inputs checked once per step: plain comparisons with the ranges (NaN fails them); the detailed check
         # only words the message
         if not (_RH[0] <= rh <= _RH[1] and _AX[0] <= ax <= _AX[1] and _AZ[0] <= az <= _AZ[1]
-                and _V[0] <= sp <= _V[1] and _TQ[0] <= tq <= _TQ[1]):
+                and _V[0] <= sp <= _V[1] and _TQ[0] <= tq <= _TQ[1] and _VY[0] <= vy <= _VY[1]
+                and _CAM[0] <= cam <= _CAM[1] and _YAW[0] <= yaw <= _YAW[1] and _MUS[0] <= mus <= _MUS[1]):
             bad = self._check_inputs()
             if bad:
                 return self._fail(f"doStep at t={current_time!r} s: {bad}")
         try:
-            if self._advance is not None:
+            if self._layer:
+                code = self._advance(step_size, rh, ax, az, sp, tq, vy, cam, yaw, mus, checked=True)
+                message = ""
+                if code:
+                    name, value = self.model.bad_output(code)
+                    message = f"the model produced a non-finite output {name!r} = {value!r}"
+                else:
+                    self._live = True
+            elif self._advance is not None:
                 code = self._advance(step_size, rh, ax, az, sp, tq, checked=True)
                 message = ""
                 if code:
@@ -286,6 +301,9 @@ class TireInstance:
                     message = f"the model produced a non-finite output {name!r} = {value!r}"
                 else:
                     self._live = True
+            elif self._layer_names:
+                out = self.model.step(step_size, rh, ax, az, sp, tq, vy, cam, yaw, mus)
+                message = self._store_outputs(out)
             else:
                 out = self.model.step(step_size, rh, ax, az, sp, drive_torque=tq)
                 message = self._store_outputs(out)
@@ -332,12 +350,16 @@ class TireInstance:
         self._live = False
         self._advance = getattr(model, "advance", None)
         self._out_vector = getattr(model, "output_vector", None) if self._advance is not None else None
+        # a model with the out-of-plane layer takes its inputs after the in-plane ones (issue 22)
+        self._layer_names = tuple(getattr(model, "OUT_OF_PLANE_INPUTS", ()))
         if self._out_vector is None:
             self._advance = None
         else:
             fields = model.output_fields
-            self._out_index = {name: fields.index(name) for name in OUTPUTS}
+            # outputs a model does not have (the out-of-plane ones of the in-plane model) stay 0 in the values
+            self._out_index = {name: fields.index(name) for name in OUTPUTS if name in fields}
             self._plans = {}
+        self._layer = bool(self._layer_names) and self._advance is not None
         return ""
 
     def _blame(self, params, values: dict, exc: Exception) -> str:
@@ -371,9 +393,10 @@ class TireInstance:
                     message = f"initialisation failed: {bad}"
             if not message:
                 v = self.values
+                layer = {name: v[name] for name in self._layer_names}
                 out = self.model.initialise(axle_x=v["axle_x"], axle_z=v["axle_z"], speed=v["speed"],
                                             road_height=v["road_height"], drive_torque=v["drive_torque"],
-                                            time=self.time)
+                                            time=self.time, **layer)
                 message = self._store_outputs(out)
                 if message:
                     message = f"initialisation failed: {message}"
@@ -415,7 +438,7 @@ class TireInstance:
     def _store_outputs(self, out) -> str:
         values = {}
         for name in OUTPUTS:
-            value = float(getattr(out, name))
+            value = float(getattr(out, name, 0.0))
             if not math.isfinite(value):
                 return f"the model produced a non-finite output {name!r} = {value!r}"
             values[name] = value

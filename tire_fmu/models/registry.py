@@ -34,15 +34,28 @@ class ModelEntry:
 
 
 def _coupled(params: TireParameters, config: ModelConfig) -> TireModel:
+    from .out_of_plane import OutOfPlaneTireModel
+
+    return OutOfPlaneTireModel(params, config)
+
+
+def _in_plane(params: TireParameters, config: ModelConfig) -> TireModel:
     from .coupled import CoupledTireModel
 
     return CoupledTireModel(params, config)
 
 
+#: "coupled" (the FMU's model, the key the build writes into the FMU) is the coupled ring with the out-of-plane
+#: layer (issue 22, :mod:`.out_of_plane`): with zero lateral velocity, camber and yaw rate its in-plane outputs are
+#: the in-plane model's bit for bit.  "in_plane" is the in-plane model alone (the out-of-plane outputs stay 0).
 MODELS: dict[str, ModelEntry] = {
     "coupled": ModelEntry("coupled", "TireRing", _coupled,
-                          "Coupled rigid-flexible ring tire model (205/55R16 thesis model); TYDEX C-axis at the wheel "
-                          "centre, x forward, z up, SI units"),
+                          "Coupled rigid-flexible ring tire model (205/55R16 thesis model) with the out-of-plane "
+                          "rigid ring and lateral brush; TYDEX C-axis at the wheel centre, x forward, y left, z up, "
+                          "SI units"),
+    "in_plane": ModelEntry("in_plane", "TireRingInPlane", _in_plane,
+                           "Coupled rigid-flexible ring tire model, in-plane only (205/55R16 thesis model); TYDEX "
+                           "C-axis at the wheel centre, x forward, z up, SI units"),
 }
 
 DEFAULT_MODEL = "coupled"

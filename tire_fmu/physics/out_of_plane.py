@@ -129,7 +129,7 @@ import numpy as np
 from scipy.optimize import root
 
 from ..parameters.out_of_plane import OutOfPlaneParameters
-from ._jit import kernel
+from ._jit import LAPACK_GESV, LAPACK_INT, kernel
 
 #: Indices of the state vector (module docstring).
 Y_B, PSI_B, GAM_B, V_Y, R_B, P_B, F_A, F_PHI = range(8)
@@ -464,6 +464,55 @@ def rim_loads_kernel(y, u, pv):
     Mx = pv[P_KGAM] * y[GAM_B] + pv[P_CGAM] * (y[P_B] - u[U_PA])
     Mz = pv[P_KPSI] * y[PSI_B] + pv[P_CPSI] * (y[R_B] - u[U_RA])
     return Fy, Mx, Mz
+
+
+@kernel
+def parabolic_nodes_kernel(Fz, a, x_c, x, fz):
+    """:func:`parabolic_footprint`'s nodes, compiled: x [m] and fz [N] of n = len(x) midpoint nodes (written)."""
+    n = x.shape[0]
+    c = 3.0 * Fz / (4.0 * a)
+    prev = a
+    cum_prev = c * (prev - prev ** 3 / (3.0 * a * a))
+    for i in range(n):
+        e = a - 2.0 * a * (i + 1) / n
+        cum = c * (e - e ** 3 / (3.0 * a * a))
+        fz[i] = cum_prev - cum
+        x[i] = 0.5 * (prev + e) + x_c
+        prev, cum_prev = e, cum
+
+
+@kernel
+def layer_step_kernel(y, u, x, fz, fx0, pv, dt, h_max, fo):
+    """Advance the out-of-plane state y by dt [s] with inputs u held, in n = ceil(dt / h_max) equal substeps of the
+    linearly implicit midpoint rule (I - h/2 J) dy = h f(y) (the form of ``rigid_ring.midpoint_kernel``: exact
+    trapezoidal for the linear sidewall and lag dynamics, A-stable), clipping the lagged brush forces after each
+    substep (:func:`project_kernel`).  fo: the footprint forces (:data:`O_FY` ...) of the last substep's start.
+
+    Returns:
+        0, or LAPACK's info > 0 for a singular matrix (y is then meaningless; the caller restores it).
+    """
+    n_sub = max(1, int(math.ceil(dt / h_max - 1e-9)))
+    h = dt / n_sub
+    hh = 0.5 * h
+    f = np.empty(N_STATES)
+    J = np.empty((N_STATES, N_STATES))
+    A = np.empty(N_STATES * N_STATES)            # column-major, as LAPACK takes it
+    b = np.empty(N_STATES)
+    piv = np.empty(N_STATES, dtype=LAPACK_INT)
+    for _ in range(n_sub):
+        rhs_kernel(y, u, x, fz, fx0, pv, f, J, fo)
+        for j in range(N_STATES):
+            for i in range(N_STATES):
+                A[i + N_STATES * j] = (1.0 if i == j else 0.0) - hh * J[i, j]
+        for i in range(N_STATES):
+            b[i] = h * f[i]
+        info = LAPACK_GESV(100, N_STATES, 1, A.ctypes, N_STATES, piv.ctypes, b.ctypes, N_STATES)   # 100 = ord("d")
+        if info != 0:
+            return info
+        for i in range(N_STATES):
+            y[i] += b[i]
+        project_kernel(y, u[U_FZ], pv[P_MU])
+    return 0
 
 
 class WheelInputs(NamedTuple):

@@ -40,10 +40,11 @@ N_STATES = 9
 
 #: Entries of the parameter vector of the kernels (:meth:`RigidRing.parameter_vector`): belt mass [kg], sidewall
 #: stiffness and damping (x, z, rotation), belt and rim inertia [kg.m^2], R_e [m], gravity [m/s^2], airborne
-#: decay time [s], k_tx [N/m^2], C_rr [-], mu [-].
+#: decay time [s], k_tx [N/m^2], C_rr [-], mu [-], and the combined-slip factor [-] of the longitudinal slip force
+#: (issue 22: F_x / F_x^pure of the out-of-plane brush, lagged one communication step; exactly 1 in plane).
 (P_MB, P_KBX, P_CBX, P_KBZ, P_CBZ, P_KBT, P_CBT, P_IBY, P_IAY, P_RE, P_G, P_TAIR, P_KTX, P_CRR,
- P_MU) = range(15)
-N_PARAMS = 15
+ P_MU, P_FXS) = range(16)
+N_PARAMS = 16
 
 #: Entries of the contact vector of the kernels (the fields of :class:`ContactForces`, n as a float).
 C_FZ, C_FXN, C_MY, C_LEN, C_K, C_N = range(6)
@@ -157,6 +158,7 @@ class RigidRing:
             p.m_b, p.k_bx, p.c_bx, p.k_bz, p.c_bz, p.k_btheta, p.c_btheta, p.I_by, p.I_ay)
         pv[[P_RE, P_G, P_TAIR, P_KTX, P_CRR, P_MU]] = (self.R_e, self.gravity, self.airborne_time, self.k_tx,
                                                        self.C_rr, p.mu)
+        pv[P_FXS] = 1.0                              # no out-of-plane slip: the pure longitudinal brush
         return pv
 
     def rhs_and_jacobian(self, y: np.ndarray, vxa: float, vza: float, V: float, T: float,
@@ -348,6 +350,24 @@ def tread_force_kernel(mu, F_cx, F_s, Fz, n):
 
 
 @kernel
+def combined_tread_force_kernel(pv, F_cx, F_s, Fz, n):
+    """:func:`tread_force_kernel` with the slip force F_slip scaled by the combined-slip factor pv[P_FXS] (issue 22).
+
+    F_x = F_cx + s F_slip with s = F_x / F_x^pure of the out-of-plane brush of the last communication step
+    (:mod:`tire_fmu.models.out_of_plane`); s == 1 (no side slip or camber, or no out-of-plane layer) returns
+    :func:`tread_force_kernel`'s numbers untouched, so the in-plane model stays bit-identical.
+    """
+    Fx, dF_cx, dF_s, dFz, sliding = tread_force_kernel(pv[P_MU], F_cx, F_s, Fz, n)
+    s = pv[P_FXS]
+    if s != 1.0:
+        Fx = F_cx + s * (Fx - F_cx)
+        dF_cx = 1.0 + s * (dF_cx - 1.0)
+        dF_s = s * dF_s
+        dFz = s * dFz
+    return Fx, dF_cx, dF_s, dFz, sliding
+
+
+@kernel
 def _jacobian_base(pv, J):
     """Write the parameter-only entries of the Jacobian into J (9, 9), zeros elsewhere."""
     mb = pv[P_MB]
@@ -385,7 +405,7 @@ def ring_rhs_kernel(y, vxa, vza, V, T, c, pv, f, J):
     a = 0.5 * length
     C_tx = k_tx * length                         # Eq. (3.108): C_tx = k_tx 2a
     rate = V / a if a > 0 else 0.0               # |V| / sigma_t, sigma_t = C_x / C_tx = a (3.106)
-    Fx_c, dF_cx, dF_s, dFz, sliding = tread_force_kernel(pv[P_MU], Fcx, Fs, Fz, n)
+    Fx_c, dF_cx, dF_s, dFz, sliding = combined_tread_force_kernel(pv, Fcx, Fs, Fz, n)
     f[0] = vx - vxa
     f[1] = vz - vza
     # Eqs. (3.110)-(3.111), the rotating dampers with opposite signs in x and z (modelling choice 5)

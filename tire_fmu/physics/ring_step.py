@@ -41,8 +41,9 @@ import numpy as np
 from ._jit import inline_kernel, kernel
 from .contact_kernel import (RESULT_FX, RESULT_FZ, RESULT_LENGTH, RESULT_MY, RESULT_NA, RESULT_STATUS, STATE_HAS_WARM,
                              STATUS_CLEAR, STATUS_SETTLED, band_half_width, solve_kernel)
-from .rigid_ring import (C_FZ, C_LEN, C_N, N_CONTACT, N_PARAMS, N_STATES, P_MU, VX, VZ, midpoint_kernel,
-                         project_kernel, rim_loads_kernel, ring_rhs_kernel, tread_force_kernel)
+from .rigid_ring import (C_FZ, C_LEN, C_N, N_CONTACT, N_PARAMS, N_STATES, P_MU, VX, VZ, combined_tread_force_kernel,
+                         midpoint_kernel,
+                         project_kernel, rim_loads_kernel, ring_rhs_kernel)
 from .road import box_height, box_mean, interp_mean, interp_point, region_level, remainder, step_height, step_mean
 
 # ---- the state vector st --------------------------------------------------------------------------------------
@@ -387,7 +388,7 @@ def outputs_kernel(st, pv, t, w):
     z_a = st[IN_AZ] + st[AXLE_VZ] * dt
     Fx, Fz, My = rim_loads_kernel(y, st[AXLE_VX], st[AXLE_VZ], pv)
     Fz_c = (1 - wt) * st[C_PREV + C_FZ] + wt * st[C + C_FZ]
-    Fx_c = tread_force_kernel(pv[P_MU], y[7], y[8], Fz_c, st[C + C_N])[0]
+    Fx_c = combined_tread_force_kernel(pv, y[7], y[8], Fz_c, st[C + C_N])[0]
     o = W_OUT
     w[o] = t
     w[o + 1] = Fx

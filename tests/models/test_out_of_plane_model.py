@@ -1,0 +1,133 @@
+"""The coupled model with the out-of-plane layer (issue 22, tire_fmu/models/out_of_plane.py): in plane unchanged
+with zero side slip, camber and yaw; cornering signs; combined slip; state round trip; bad inputs named."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from tire_fmu.interface import ModelInputError
+from tire_fmu.models.config import ModelConfig
+from tire_fmu.models.coupled import CoupledTireModel
+from tire_fmu.models.out_of_plane import LAYER_OUTPUTS, OutOfPlaneTireModel
+from tire_fmu.models.registry import create_model
+from tire_fmu.parameters import load_parameter_set
+from tire_fmu.physics import ring_step as rs
+
+V = 60 / 3.6
+Z = 0.3123          # ~4 kN at 60 km/h on the default set
+
+
+@pytest.fixture(scope="module")
+def params():
+    return load_parameter_set()
+
+
+def _run(model, n, torque=lambda k: 0.0, **layer):
+    model.initialise(axle_z=Z, speed=V)
+    rows = []
+    for k in range(n):
+        if layer:
+            model.advance(1e-3, 0.0, 0.0, Z, V, torque(k), **layer)
+        else:
+            model.advance(1e-3, 0.0, 0.0, Z, V, torque(k))
+        rows.append(model.output_vector[:rs.N_OUT].copy())
+    return np.array(rows)
+
+
+@pytest.mark.parametrize("road", ["", "rectangular_cleat:height=0.015,width=0.02,position=0.3"])
+def test_in_plane_outputs_bit_identical_without_side_slip(params, road):
+    """Zero lateral velocity, camber and yaw rate: every in-plane output of every step equals the in-plane model's
+    bit for bit (flat-road table route and the compiled contact solve over a cleat), with a drive/brake torque."""
+    config = ModelConfig(road_profile=road)
+    torque = lambda k: 0.0 if k < 30 else (250.0 if k < 70 else -500.0)       # noqa: E731
+    a = _run(CoupledTireModel(params, config), 110, torque)
+    b = _run(OutOfPlaneTireModel(params, config), 110, torque)
+    assert np.array_equal(a, b)
+
+
+def test_registry_coupled_is_the_layered_model(params):
+    assert isinstance(create_model("coupled", params, ModelConfig()), OutOfPlaneTireModel)
+    assert isinstance(create_model("in_plane", params, ModelConfig()), CoupledTireModel)
+
+
+def test_cornering_signs_trail_and_camber(params):
+    """alpha = 2 deg (V_y < 0): Fy > 0 with C_Falpha / Fz within the field's 12-20 /rad at ~4 kN, Mz = -t Fy with a
+    trail of a few cm, Mx ~ R_l Fy; camber 2 deg: Fy < 0 (towards the lean), camber stiffness 0.5-1.5 Fz/rad."""
+    m = OutOfPlaneTireModel(params, ModelConfig())
+    alpha = math.radians(1.0)
+    _run(m, 300, lateral_velocity=-V * math.tan(alpha))
+    o = dict(zip(m.output_fields, m.output_vector))
+    assert o["slip_angle"] == pytest.approx(alpha, rel=1e-12)
+    assert 12.0 < o["Fy"] / alpha / o["Fz"] < 20.0
+    trail = -o["Mz"] / o["Fy"]
+    assert 0.01 < trail < 0.05
+    assert o["Mx"] == pytest.approx(o["belt_z"] * o["Fy"], rel=0.1)
+    gamma = math.radians(2.0)
+    _run(m, 300, camber=gamma)
+    o = dict(zip(m.output_fields, m.output_vector))
+    assert o["Fy"] < 0.0
+    assert 0.5 < -o["Fy"] / gamma / o["Fz"] < 1.5
+    # the belt rolls back against the camber thrust's moment R_l Fy on the sidewall (K_gamma): the brush sees less
+    assert 0.8 * gamma < o["camber_contact"] < gamma
+
+
+def test_combined_slip_shares_one_friction_circle(params):
+    """A brake torque of 900 N.m at alpha = 6 deg: the prescribed torque still gets its Fx (= T / R_e in steady
+    state) but needs more longitudinal slip than at alpha = 0 (the friction budget F_x / F_x^pure fed back to the
+    in-plane brush, lagged one step), and the lateral force falls below the free-rolling one; at alpha = 0 the
+    factor is exactly 1 and the resultant stays inside mu F_z."""
+    torque = lambda k: -900.0            # noqa: E731
+    vy = -V * math.tan(math.radians(6.0))
+    m = OutOfPlaneTireModel(params, ModelConfig())
+    _run(m, 300, torque, lateral_velocity=0.0)
+    assert m._scale == 1.0
+    kappa_pure = m.output_value("slip_ratio")
+    _run(m, 300, lateral_velocity=vy)
+    Fy_free = m.output_value("Fy")
+    _run(m, 300, torque, lateral_velocity=vy)
+    assert m._scale < 1.0
+    assert m.output_value("slip_ratio") < kappa_pure < 0.0
+    assert 0.0 < m.output_value("Fy") < Fy_free
+    assert math.hypot(m.output_value("Fx"), m.output_value("Fy")) <= params.mu * m.output_value("Fz") * 1.02
+
+
+def test_state_round_trip_with_side_slip(params):
+    m = OutOfPlaneTireModel(params, ModelConfig())
+    layer = dict(lateral_velocity=-0.6, camber=0.02, yaw_rate=0.1, mu_scale=0.8)
+    _run(m, 50, **layer)
+    saved = m.get_state()
+    for _ in range(40):
+        m.advance(1e-3, 0.0, 0.0, Z, V, 0.0, **layer)
+    first = m.output_vector.copy()
+    m.set_state(saved)
+    for _ in range(40):
+        m.advance(1e-3, 0.0, 0.0, Z, V, 0.0, **layer)
+    assert np.array_equal(first, m.output_vector)
+    assert first[rs.N_OUT + LAYER_OUTPUTS.index("Fy")] != 0.0
+
+
+@pytest.mark.parametrize("name, value", [("lateral_velocity", math.nan), ("camber", 0.7), ("yaw_rate", -math.inf),
+                                         ("mu_scale", 0.0)])
+def test_bad_layer_input_names_the_variable(params, name, value):
+    m = OutOfPlaneTireModel(params, ModelConfig())
+    m.initialise(axle_z=Z, speed=V)
+    before = m.get_state()
+    with pytest.raises(ModelInputError, match=name):
+        m.advance(1e-3, 0.0, 0.0, Z, V, 0.0, **{name: value})
+    after = m.get_state()
+    assert np.array_equal(before["in_plane"]["st"], after["in_plane"]["st"])
+    assert np.array_equal(before["y"], after["y"])
+
+
+def test_mu_scale_lowers_the_peak_lateral_force(params):
+    m = OutOfPlaneTireModel(params, ModelConfig())
+    vy = -V * math.tan(math.radians(12.0))
+    _run(m, 300, lateral_velocity=vy)
+    full = m.output_value("Fy")
+    _run(m, 300, lateral_velocity=vy, mu_scale=0.5)
+    half = m.output_value("Fy")
+    Fz = m.output_value("Fz")
+    assert half < 0.5 * params.mu * Fz * 1.02 and half < 0.6 * full
