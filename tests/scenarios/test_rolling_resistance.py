@@ -39,3 +39,17 @@ def test_iso_28580_condition_gives_the_calibrated_coefficient(tmp_path):
                                                       "drum_diameter_m = 0.0 ": "drum_diameter_m = 2.0 "})
     s = run_python(path, tmp_path / "out")
     assert s["rr_coefficient"][0] == pytest.approx(0.010, rel=0.005)
+
+
+def test_csv_columns_are_the_summary_values(runs):
+    """The CSV a run writes has, column by column, the summary's values (a mutation probe: the total and the
+    viscous coefficient swapped in the CSV passed every other test)."""
+    import csv
+
+    _py, fmu = runs
+    with open(fmu["files"]["csv"], newline="") as fh:
+        rows = list(csv.DictReader(fh))
+    columns = {"speed_kmh": "speeds_kmh", "rr_coefficient": "rr_coefficient",
+               "rr_coefficient_viscous": "rr_coefficient_viscous", "Fx_N": "Fx_N", "Fz_N": "Fz_N"}
+    for column, key in columns.items():
+        assert [float(r[column]) for r in rows] == pytest.approx(fmu[key], rel=1e-12), column

@@ -54,6 +54,11 @@ def test_radial_stiffness_scenario_against_table_3_2(tmp_path):
     assert tuple(s["thesis_simulated_deflection_50_mm"]) == TABLE_3_2_SIMULATED_50_MM
     assert tuple(s["thesis_simulated_deflection_80_mm"]) == TABLE_3_2_SIMULATED_80_MM
     assert tuple(s["thesis_measured_stiffness_N_per_mm"]) == TABLE_3_2_MEASURED_STIFFNESS
+    # the reported deviations are (ours - thesis) / thesis in % (a mutation probe: the sign flipped passed)
+    for key, ours, ref in (("deviation_from_thesis_simulated_50_pct", "deflection_50_mm", TABLE_3_2_SIMULATED_50_MM),
+                           ("deviation_from_thesis_simulated_80_pct", "deflection_80_mm", TABLE_3_2_SIMULATED_80_MM),
+                           ("deviation_from_measured_stiffness_pct", "stiffness_N_per_mm", TABLE_3_2_MEASURED_STIFFNESS)):
+        assert s[key] == pytest.approx([100.0 * (a - b) / b for a, b in zip(s[ours], ref)], rel=1e-12), key
     for ext in ("csv", "png", "json"):
         assert (tmp_path / f"radial_stiffness.{ext}").stat().st_size > 0
 

@@ -146,3 +146,24 @@ def test_set_fmu_state_restores_the_last_successful_time(tire_fmu_path):
             inst.set_state(s, time=5e-3)
             assert last_successful_time(inst) == saved_time
             inst.free_state(s)
+
+
+def test_one_call_per_type_reads_every_variable_in_order(tire_fmu_path):
+    """fmi2GetReal / fmi2GetInteger / fmi2GetString with every variable of the type in one call give, vr by vr,
+    the values set before (distinct per variable, so an order or a mapping mixed up shows) and the same values as
+    one call per variable (a mutation probe: the slave's Integer/String getter reversing a list passed)."""
+    from tire_fmu.interface import all_variables
+
+    variables = all_variables()
+    written = {"n_nodes": 120, "n_modes": 20, "parameter_set": "thesis_205_55R16_ga", "road_profile": "",
+               "rro_profile": "harmonics:1=1e-4@0", "road_height_mode": "preview", "contact_mode": "single_point"}
+    with FmuRunner(tire_fmu_path, "get_order") as inst:
+        inst.enter_initialisation({})
+        inst.set(written)
+        for typ in ("Real", "Integer", "String"):
+            names = [n for n, v in variables.items() if v.type == typ and v.causality != "output"]
+            together = inst.get(names)
+            assert together == {n: inst.get([n])[n] for n in names}, typ
+            for name in names:
+                if name in written:
+                    assert together[name] == written[name], name
