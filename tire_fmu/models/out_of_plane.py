@@ -13,13 +13,16 @@ the same communication step, not branches inside the in-plane code.  Per communi
 2. the out-of-plane layer takes from it the contact at t + dt (F_z, the contact length 2a, K_z = |dF_z/dR_l|), the
    loaded radius R_l (belt centre above the road), the belt spin omega_b and the longitudinal slip
    kappa = F_s / C_x of the in-plane brush (C_x = k_tx 2 a^2, Eq. 3.107), and integrates its 8 states over dt with
-   the inputs held, in ceil(dt / h) substeps of the linearly implicit midpoint rule (h = the in-plane
-   ``internal_step``, default 0.5 ms; :func:`~tire_fmu.physics.out_of_plane.layer_step_kernel`).  Why substeps
-   and not the in-plane grid: the in-plane kernel's grid loop is compiled and returns only at the communication
-   point, and the layer must not branch inside it; with h = 0.5 ms the 36-40 Hz lateral/yaw/camber modes have
-   omega h ~ 0.13 (the trapezoidal rule's phase error ~0.1 %) and the brush lag a/|V| (3 ms at 60 km/h, 0.5 ms at
-   100 m/s) is resolved too; the midpoint rule is A-stable, so a 1 ms or 1 s communication step stays stable
-   either way (the substeps keep it accurate);
+   the inputs held, in ceil(dt / h) substeps of the linearly implicit midpoint rule (h <= :data:`LAYER_STEP` =
+   1 ms; :func:`~tire_fmu.physics.out_of_plane.layer_step_kernel`).  Why once per communication step with substeps
+   and not on the in-plane grid: the in-plane kernel's grid loop is compiled and returns only at the communication
+   point, and the layer must not branch inside it.  Why 1 ms is enough: the midpoint rule is A-stable (exact
+   trapezoidal for the linear sidewall, lag and tread dynamics), so no step is unstable; at h = 1 ms the 36-40 Hz
+   lateral/yaw/camber modes have omega h ~ 0.25 (phase error ~0.5 %), the stiffest mode, the belt on the tread's
+   lateral spring 2 a c_py (~75 Hz, damped by the brush lag), omega h ~ 0.46, and the brush lag a/|V| (3 ms at
+   60 km/h) has h |V| / a = 0.33 (at 100 m/s, 2: damped, not oscillating, as the trapezoidal factor (1 - 1)/(1 + 1)
+   = 0).  Measured: the 2 deg step response (steady F_y and its 63 % rise time) agrees with 0.5 ms substeps within
+   0.01 %;
 3. the footprint: the flat-road table route of the in-plane step keeps no node forces, so the brush runs on
    Pacejka's parabolic pressure q_z = 3 F_z / (4a) (1 - (x/a)^2) over the in-plane contact's length and load
    (:func:`~tire_fmu.physics.out_of_plane.parabolic_footprint`, :data:`N_FOOTPRINT_NODES` nodes, the wiring plan's
@@ -43,7 +46,6 @@ slip through the belt's yaw rate), ``mu_scale`` [-] on the friction coefficient.
 from __future__ import annotations
 
 import copy
-import math
 
 import numpy as np
 
@@ -52,12 +54,18 @@ from ..parameters import TireParameters
 from ..parameters.out_of_plane import derive_out_of_plane
 from ..physics import out_of_plane as op
 from ..physics import ring_step as rs
-from ..physics.rigid_ring import C_FZ, C_K, C_LEN, C_N, F_S, OMEGA_B, P_FXS, P_MU
+from ..physics.out_of_plane import L_BAD, L_CAM, L_CODE, L_DT, L_SCALE, L_VY, L_YAW, layer_kernel
+from ..physics.rigid_ring import P_FXS, P_MU
 from .config import ModelConfig
 from .coupled import CoupledTireModel
 
-#: nodes of the parabolic footprint of the brush (the table route's fallback, module docstring)
-N_FOOTPRINT_NODES = 24
+#: nodes of the parabolic footprint of the brush (the table route's fallback, module docstring): the midpoint rule
+#: integrates the adhesive F_y (linear in xi) exactly and M_z to O(1/n^2); 16 against 24 nodes: F_y at 2 and 8 deg
+#: within 0.02 %, M_z within 0.1 % (measured at 4 kN, 60 km/h)
+N_FOOTPRINT_NODES = 16
+#: largest substep of the layer [s] (module docstring, step 2): F_y at 2 deg and its 63 % rise time agree with
+#: 0.5 ms substeps within 0.01 % and 1 ms (measured at 4 kN, 60 km/h)
+LAYER_STEP = 1e-3
 
 #: the layer's inputs, after the in-plane model's (names of :data:`tire_fmu.interface.INPUTS`) and their defaults
 LAYER_INPUTS = ("lateral_velocity", "camber", "yaw_rate", "mu_scale")
@@ -123,11 +131,15 @@ class OutOfPlaneTireModel:
         self._x = np.zeros(N_FOOTPRINT_NODES)
         self._fz = np.zeros(N_FOOTPRINT_NODES)
         self._fx0 = np.zeros(N_FOOTPRINT_NODES)
-        self._scale = 1.0
+        self._y_old = np.zeros(op.N_STATES)
         self._layer_in = list(LAYER_DEFAULTS)
         self.output_vector = np.zeros(len(OUTPUT_FIELDS))
+        self._work = np.zeros(len(OUTPUT_FIELDS))
+        self._lay = np.zeros(op.N_LAY)
+        self._lay[[op.L_KTX, op.L_RE, op.L_UNIFORM, op.L_H, op.L_SCALE]] = (
+            float(self.inner.ring.k_tx), float(self.inner.R_e),
+            1.0 if self.inner.config.road_height_mode == "uniform" else 0.0, LAYER_STEP, 1.0)
         self.output_fields = OUTPUT_FIELDS
-        self._k_tx = float(self.inner.ring.k_tx)
 
     def __getattr__(self, name):
         # only reached for attributes not found on the layer: the in-plane model's
@@ -158,55 +170,30 @@ class OutOfPlaneTireModel:
         self._pv[op.P_MU] = mu
 
     # ---- the layer ----------------------------------------------------------------------------------------------
-    def _layer_inputs(self, lateral_velocity, camber, yaw_rate) -> bool:
-        """Fill u and the footprint from the in-plane state at its last grid point; True if in contact."""
-        st = self.inner._st
-        c = rs.C
-        Fz, length, K, n = st[c + C_FZ], st[c + C_LEN], st[c + C_K], st[c + C_N]
-        y = st[rs.Y:rs.Y + 9]
-        u = self._u
-        u[:] = 0.0
-        V = float(st[rs.IN_V])
-        lift = st[rs.IN_RH] if self.inner.config.road_height_mode == "uniform" else 0.0
-        u[op.U_V], u[op.U_VY], u[op.U_RA], u[op.U_GA] = V, lateral_velocity, yaw_rate, camber
-        u[op.U_OMEGA] = y[OMEGA_B]
-        # belt centre above the road: the axle height at the grid point plus the belt's dz, minus the uniform lift
-        u[op.U_RL] = st[rs.IN_AZ] + st[rs.AXLE_VZ] * (st[rs.T] - st[rs.IN_TIME]) + y[1] - lift
-        if n == 0.0 or Fz <= 0.0 or length <= 0.0:
-            return False
-        a = 0.5 * length
-        u[op.U_KAPPA] = y[F_S] / (self._k_tx * 2.0 * a * a)         # kappa = F_s / C_x, Eq. (3.107)
-        u[op.U_FZ], u[op.U_LEN], u[op.U_KZ], u[op.U_XC] = Fz, length, abs(K), 0.0
-        u[op.U_DX] = length / N_FOOTPRINT_NODES
-        op.parabolic_nodes_kernel(Fz, a, 0.0, self._x, self._fz)
-        return True
+    def _run_layer(self, dt: float, lateral_velocity: float, camber: float, yaw_rate: float, code: int) -> int:
+        """:func:`~tire_fmu.physics.out_of_plane.layer_kernel` after the in-plane step (code: its code): the inputs
+        and footprint from the in-plane state, the layer's substeps over dt, the factor and the outputs.  Returns
+        the code of :meth:`advance`."""
+        lay = self._lay
+        lay[op.L_DT] = dt
+        lay[op.L_VY] = lateral_velocity
+        lay[op.L_CAM] = camber
+        lay[op.L_YAW] = yaw_rate
+        lay[op.L_CODE] = code
+        self._y_old[:] = self._y
+        info = op.layer_kernel(self.inner._st, self.inner.output_vector, self._y, self._u, self._x, self._fz,
+                               self._fx0, self._pv, self._fo, lay, self._work, self.output_vector)
+        if info != 0:
+            self._y[:] = self._y_old
+            raise RuntimeError("out-of-plane layer: singular integrator matrix")
+        if code == 0 and lay[op.L_BAD] != 0.0:
+            code = int(lay[op.L_BAD])
+        return code
 
-    def _layer_outputs(self, V: float, lateral_velocity: float, camber: float) -> None:
-        """The layer's outputs into the output vector (after the in-plane outputs, copied first)."""
-        o = self.output_vector
-        o[:_N_IN] = self.inner.output_vector
-        Fy, Mx, Mz = op.rim_loads_kernel(self._y, self._u, self._pv)
-        omega = o[4]
-        aV = abs(V)
-        R_e = self.inner.R_e
-        o[_N_IN] = Fy
-        o[_N_IN + 1] = Mx
-        o[_N_IN + 2] = Mz
-        o[_N_IN + 3] = -math.atan(lateral_velocity / aV) if aV > 0.0 else 0.0      # ISO 8855 alpha
-        o[_N_IN + 4] = (R_e * omega - V) / aV if aV > 0.0 else 0.0                  # practical slip kappa
-        o[_N_IN + 5] = camber + self._y[op.GAM_B]
-
-    def _combined_factor(self) -> float:
-        """F_x / F_x^pure of the footprint brush in [0, 1] (1 without a longitudinal slip force).  Within 1e-12 of 1
-        it is 1.0: the rows' lateral contributions cancel there only to rounding, and s == 1 keeps the in-plane
-        step bit-identical (``rigid_ring.combined_tread_force_kernel``)."""
-        fo = self._fo
-        if fo[op.O_FXP] == 0.0:
-            return 1.0
-        s = fo[op.O_FX] / fo[op.O_FXP]
-        if not math.isfinite(s) or abs(s - 1.0) < 1e-12:
-            return 1.0
-        return min(max(s, 0.0), 1.0)
+    @property
+    def _scale(self) -> float:
+        """The combined-slip factor F_x / F_x^pure of the last step (1 without side slip or camber)."""
+        return float(self._lay[op.L_SCALE])
 
     # ---- static state -------------------------------------------------------------------------------------------
     def initialise(self, axle_x: float = 0.0, axle_z: float | None = None, speed: float = 0.0,
@@ -224,9 +211,10 @@ class OutOfPlaneTireModel:
         self.inner.output_vector[:] = self.inner._w[rs.W_OUT:rs.W_OUT + rs.N_OUT]
         self._y[:] = 0.0
         self._fo[:] = 0.0
-        self._scale = 1.0
+        self._lay[op.L_SCALE] = 1.0
         self._layer_in = [vy, cam, r, ms]
-        contact = self._layer_inputs(vy, cam, r)
+        self._run_layer(0.0, vy, cam, r, 0)                 # dt = 0: the inputs, footprint and outputs only
+        contact = self._u[op.U_FZ] > 0.0
         if contact and (vy != 0.0 or cam != 0.0 or r != 0.0):
             fp = op.Footprint(self._x.copy(), self._fz.copy(), self._fx0.copy(), float(self._u[op.U_DX]), 0.0,
                               0.5 * float(self._u[op.U_LEN]), float(self._u[op.U_KZ]))
@@ -236,10 +224,8 @@ class OutOfPlaneTireModel:
                 self._y[:] = self.ring.steady_state(w, fp)
             except RuntimeError:
                 self._y[:] = 0.0
-        if contact:
-            op.rhs_kernel(self._y, self._u, self._x, self._fz, self._fx0, self._pv, np.empty(op.N_STATES),
-                          np.empty((op.N_STATES, op.N_STATES)), self._fo)
-        self._layer_outputs(float(speed), vy, cam)
+            self._run_layer(0.0, vy, cam, r, 0)
+        self._lay[op.L_SCALE] = 1.0          # the in-plane static state is the pure-slip one
         return self._step_outputs()
 
     def _step_outputs(self) -> StepOutputs:
@@ -269,46 +255,33 @@ class OutOfPlaneTireModel:
             lateral_velocity, camber, yaw_rate, mu_scale = self._check_layer(lateral_velocity, camber, yaw_rate,
                                                                              mu_scale)
         inner = self.inner
-        if not inner._initialised:
-            raise RuntimeError("call initialise() before step()")
-        self._set_friction(mu_scale)
-        inner._pv[P_FXS] = self._scale
+        lay = self._lay
+        if mu_scale != self._layer_in[3]:
+            self._set_friction(mu_scale)
+        inner._pv[P_FXS] = lay[L_SCALE]
         code = inner.advance(dt, road_height, axle_x, axle_z, speed, drive_torque, checked=checked)
         self._layer_in = [lateral_velocity, camber, yaw_rate, mu_scale]
-        y_old = self._y.copy()
-        if self._layer_inputs(lateral_velocity, camber, yaw_rate):
-            info = op.layer_step_kernel(self._y, self._u, self._x, self._fz, self._fx0, self._pv, float(dt),
-                                        inner.h, self._fo)
-            if info != 0:
-                self._y[:] = y_old
-                raise RuntimeError("out-of-plane layer: singular integrator matrix")
-            self._scale = self._combined_factor()
-        else:
-            # airborne: the brush forces decay (rhs_kernel's airborne branch), the factor is 1
-            self._u[op.U_FZ] = self._u[op.U_LEN] = 0.0
-            op.layer_step_kernel(self._y, self._u, self._x[:0], self._fz[:0], self._fx0[:0], self._pv, float(dt),
-                                 inner.h, self._fo)
-            self._fo[:] = 0.0
-            self._scale = 1.0
-        V = float(inner._st[rs.IN_V])
-        vec = self.output_vector.copy()
-        self._layer_outputs(V, lateral_velocity, camber)
-        if code == 0:
-            for k in range(_N_IN, len(OUTPUT_FIELDS)):
-                if not math.isfinite(self.output_vector[k]):
-                    code = k + 1
-                    break
-        if code:
-            self._bad = (OUTPUT_FIELDS[code - 1], float(self.output_vector[code - 1]) if code > _N_IN
-                         else inner.bad_output(code)[1])
-            self.output_vector[:] = vec                     # the last finite outputs
+        # _run_layer, inline (the FMU's hot path)
+        lay[L_DT] = dt
+        lay[L_VY] = lateral_velocity
+        lay[L_CAM] = camber
+        lay[L_YAW] = yaw_rate
+        lay[L_CODE] = code
+        y = self._y
+        self._y_old[:] = y
+        if layer_kernel(inner._st, inner.output_vector, y, self._u, self._x, self._fz, self._fx0, self._pv,
+                        self._fo, lay, self._work, self.output_vector) != 0:
+            y[:] = self._y_old
+            raise RuntimeError("out-of-plane layer: singular integrator matrix")
+        if code == 0 and lay[L_BAD] != 0.0:
+            code = int(lay[L_BAD])
         return code
 
     def bad_output(self, code: int) -> tuple[str, float]:
         """(name, value) of the non-finite output that :meth:`advance` reported with ``code``."""
         if code <= _N_IN:
             return self.inner.bad_output(code)
-        return self._bad
+        return OUTPUT_FIELDS[code - 1], float(self._work[code - 1])
 
     def output_value(self, name: str) -> float:
         """The output ``name`` of the last step with finite outputs."""
@@ -318,8 +291,8 @@ class OutOfPlaneTireModel:
     def get_state(self):
         """Snapshot of both layers (picklable, plain data); :meth:`set_state` restores it bit-identically."""
         return {"in_plane": self.inner.get_state(), "y": self._y.copy(), "u": self._u.copy(), "fo": self._fo.copy(),
-                "x": self._x.copy(), "fz": self._fz.copy(), "scale": self._scale, "inputs": list(self._layer_in),
-                "out": self.output_vector.copy(), "pv_mu": float(self._pv[op.P_MU])}
+                "x": self._x.copy(), "fz": self._fz.copy(), "lay": self._lay.copy(), "inputs": list(self._layer_in),
+                "out": self.output_vector.copy()}
 
     def set_state(self, state) -> None:
         """Restore a snapshot of :meth:`get_state`."""
@@ -330,7 +303,7 @@ class OutOfPlaneTireModel:
         self._fo[:] = state["fo"]
         self._x[:] = state["x"]
         self._fz[:] = state["fz"]
-        self._scale = float(state["scale"])
+        self._lay[:] = state["lay"]
         self._layer_in = list(state["inputs"])
         self.output_vector[:] = state["out"]
         self._set_friction(float(state["inputs"][3]))

@@ -129,7 +129,10 @@ import numpy as np
 from scipy.optimize import root
 
 from ..parameters.out_of_plane import OutOfPlaneParameters
-from ._jit import LAPACK_GESV, LAPACK_INT, kernel
+from ._jit import LAPACK_GESV, LAPACK_INT, inline_kernel, kernel
+from .rigid_ring import C_FZ as _C_FZ, C_K as _C_K, C_LEN as _C_LEN, C_N as _C_N, F_S as _F_S, OMEGA_B as _OMEGA_B
+from .ring_step import (AXLE_VZ as _RS_AXLE_VZ, C as _RS_C, IN_AZ as _RS_IN_AZ, IN_RH as _RS_IN_RH,
+                        IN_TIME as _RS_IN_TIME, IN_V as _RS_IN_V, T as _RS_T, Y as _RS_Y)
 
 #: Indices of the state vector (module docstring).
 Y_B, PSI_B, GAM_B, V_Y, R_B, P_B, F_A, F_PHI = range(8)
@@ -213,40 +216,12 @@ def parabolic_footprint(Fz: float, a: float, n: int, K_z: float = 0.0, x_c: floa
 
 
 # ---- footprint brush ---------------------------------------------------------------------------------------
-@kernel
-def _element_kernel(gx, gy, L, dgx, dgy, dL, out, dout, xi, lever, y_r, fz_r):
-    """Cap one row element's elastic force (gx, gy) [N] at the friction limit L [N]; accumulate into out/dout.
-
-    dgx, dgy, dL: derivatives of gx, gy, L with respect to the N_DERIV footprint variables, shape (N_DERIV,).
-    lever: x of the element [m]; y_r: its lateral position incl. the foot-point offset [m]; fz_r: its load [N].
-    Returns 1.0 if the element slides, else 0.0.
-    """
-    g = math.hypot(gx, gy)
-    slide = 0.0
-    if g <= L or g == 0.0:
-        Fx, Fy = gx, gy
-        for k in range(N_DERIV):
-            dFx, dFy = dgx[k], dgy[k]
-            dout[O_FY, k] += dFy
-            dout[O_FX, k] += dFx
-            dout[O_MZ, k] += lever * dFy - y_r * dFx
-    else:
-        slide = 1.0
-        s = L / g
-        ux, uy = gx / g, gy / g
-        Fx, Fy = s * gx, s * gy
-        for k in range(N_DERIV):
-            proj = ux * dgx[k] + uy * dgy[k]
-            dFx = s * (dgx[k] - ux * proj) + ux * dL[k]      # (L/|g|)(I - u u^T) dg + u dL
-            dFy = s * (dgy[k] - uy * proj) + uy * dL[k]
-            dout[O_FY, k] += dFy
-            dout[O_FX, k] += dFx
-            dout[O_MZ, k] += lever * dFy - y_r * dFx
-    out[O_FY] += Fy
-    out[O_FX] += Fx
-    out[O_MZ] += lever * Fy - y_r * Fx
-    dout[O_MZ, D_YOFF] -= Fx                                 # y_r = row + y_off
-    return slide
+@inline_kernel
+def _acc(dout, k, dFx, dFy, lever, y_r):
+    """Accumulate one element's derivative column k (dF_x, dF_y) into dout's F_y, F_x and M_z rows."""
+    dout[O_FY, k] += dFy
+    dout[O_FX, k] += dFx
+    dout[O_MZ, k] += lever * dFy - y_r * dFx
 
 
 @kernel
@@ -268,9 +243,6 @@ def footprint_kernel(x, fz, fx0, dxn, x_c, a, sgn, alpha, kappa_s, kappa, y_p, y
     """
     out[:] = 0.0
     dout[:, :] = 0.0
-    dgx = np.zeros(N_DERIV)
-    dgy = np.zeros(N_DERIV)
-    dL = np.zeros(N_DERIV)
     b = 2.0 * math.sqrt(3.0) * y_p / w                      # row load split 1/2 (1 +- b)
     db = 2.0 * math.sqrt(3.0) / w
     if b >= 1.0 or b <= -1.0:
@@ -284,24 +256,46 @@ def footprint_kernel(x, fz, fx0, dxn, x_c, a, sgn, alpha, kappa_s, kappa, y_p, y
         xr = x[i] - x_c
         spin_y = -0.5 * (a * a - xr * xr)
         Fz_tot += fz[i]
+        lever = x[i]
         for r in range(2):
             sr = 1.0 if r == 0 else -1.0
             y_r = sr * _ROW * w
+            yr = y_r + y_off
             wt = 0.5 * (1.0 + sr * b)
             fz_r = fz[i] * wt
             L = mu * max(fz_r, 0.0)
             gx = 0.5 * fx0[i] + kx * (kappa * xi + sgn * kappa_s * y_r * xi)
             gy = ky * (alpha * xi + kappa_s * spin_y)
-            dgx[:] = 0.0
-            dgy[:] = 0.0
-            dL[:] = 0.0
-            dgy[D_ALPHA] = ky * xi
-            dgy[D_KS] = ky * spin_y
-            dgx[D_KS] = kx * sgn * y_r * xi
-            dgx[D_KAPPA] = kx * xi
-            if fz_r > 0.0:
-                dL[D_YP] = mu * fz[i] * 0.5 * sr * db
-            slide_fz += fz_r * _element_kernel(gx, gy, L, dgx, dgy, dL, out, dout, xi, x[i], y_r + y_off, fz_r)
+            # the non-zero derivatives of (gx, gy, L) with respect to (alpha, kappa_s, kappa, y_p, y_off)
+            gy_a = ky * xi
+            gy_k = ky * spin_y
+            gx_k = kx * sgn * y_r * xi
+            gx_q = kx * xi
+            L_p = mu * fz[i] * 0.5 * sr * db if fz_r > 0.0 else 0.0
+            g = math.hypot(gx, gy)
+            if g <= L or g == 0.0:
+                # adhesion: F = g
+                Fx, Fy = gx, gy
+                _acc(dout, D_ALPHA, 0.0, gy_a, lever, yr)
+                _acc(dout, D_KS, gx_k, gy_k, lever, yr)
+                _acc(dout, D_KAPPA, gx_q, 0.0, lever, yr)
+            else:
+                # sliding: F = L g / |g|, dF = (L/|g|)(I - u u^T) dg + u dL
+                slide_fz += fz_r
+                sc = L / g
+                ux, uy = gx / g, gy / g
+                Fx, Fy = sc * gx, sc * gy
+                p = uy * gy_a
+                _acc(dout, D_ALPHA, sc * (0.0 - ux * p), sc * (gy_a - uy * p), lever, yr)
+                p = ux * gx_k + uy * gy_k
+                _acc(dout, D_KS, sc * (gx_k - ux * p), sc * (gy_k - uy * p), lever, yr)
+                p = ux * gx_q
+                _acc(dout, D_KAPPA, sc * (gx_q - ux * p), sc * (0.0 - uy * p), lever, yr)
+                _acc(dout, D_YP, ux * L_p, uy * L_p, lever, yr)
+            out[O_FY] += Fy
+            out[O_FX] += Fx
+            out[O_MZ] += lever * Fy - yr * Fx
+            dout[O_MZ, D_YOFF] -= Fx                         # y_r = row + y_off
             out[O_MX] += y_r * fz_r
             dout[O_MX, D_YP] += y_r * fz[i] * 0.5 * sr * db
             # pure longitudinal: the same element with e_y = 0, by the same arithmetic (bit-identical at alpha = 0)
@@ -513,6 +507,88 @@ def layer_step_kernel(y, u, x, fz, fx0, pv, dt, h_max, fo):
             y[i] += b[i]
         project_kernel(y, u[U_FZ], pv[P_MU])
     return 0
+
+
+#: Entries of the layer's work vector (:func:`layer_kernel`): k_tx [N/m^2], R_e [m], 1 in uniform road-height mode,
+#: the substep h [s], the communication step dt [s], the inputs V_y [m/s], camber [rad], yaw rate [rad/s], the
+#: in-plane step's code (0: its outputs finite), the combined-slip factor F_x / F_x^pure (out), 1 + index of the
+#: first non-finite layer output (out; 0: none)
+L_KTX, L_RE, L_UNIFORM, L_H, L_DT, L_VY, L_CAM, L_YAW, L_CODE, L_SCALE, L_BAD = range(11)
+N_LAY = 11
+#: the layer's outputs after the in-plane ones in the output vector (:func:`layer_kernel`)
+N_LAYER_OUT = 6
+
+
+@kernel
+def layer_kernel(st, out_in, y, u, x, fz, fx0, pv, fo, lay, work, out):
+    """The out-of-plane layer of one communication step after the in-plane step (``models/out_of_plane.py``), compiled.
+
+    Reads the in-plane model's state st (``ring_step``'s layout: the contact at the last grid point, the belt's dz,
+    omega_b and F_s, the axle height) and its outputs out_in; builds the inputs u and the parabolic footprint
+    (x, fz) of the in-plane contact's F_z and length (:func:`parabolic_nodes_kernel`); advances y by dt
+    (:func:`layer_step_kernel`); writes the combined-slip factor lay[L_SCALE] = F_x / F_x^pure in [0, 1] (exactly 1
+    within 1e-12 of 1: the rows' lateral contributions cancel there only to rounding, and 1 keeps the in-plane step
+    bit-identical); and the outputs (out_in, then F_y, M_x, M_z at the wheel centre, alpha, kappa, the brush's
+    camber) into work, copied to out when lay[L_CODE] == 0 and all are finite (else lay[L_BAD]).
+
+    Returns:
+        0, or LAPACK's info > 0 (a singular integrator matrix).
+    """
+    c = _RS_C
+    Fz, length, K, n = st[c + _C_FZ], st[c + _C_LEN], st[c + _C_K], st[c + _C_N]
+    V = st[_RS_IN_V]
+    lift = st[_RS_IN_RH] if lay[L_UNIFORM] != 0.0 else 0.0
+    for k in range(N_INPUTS):
+        u[k] = 0.0
+    u[U_V] = V
+    u[U_VY] = lay[L_VY]
+    u[U_RA] = lay[L_YAW]
+    u[U_GA] = lay[L_CAM]
+    u[U_OMEGA] = st[_RS_Y + _OMEGA_B]
+    # belt centre above the road: the axle at the last grid point plus the belt's dz, less the uniform lift
+    u[U_RL] = st[_RS_IN_AZ] + st[_RS_AXLE_VZ] * (st[_RS_T] - st[_RS_IN_TIME]) + st[_RS_Y + 1] - lift
+    if n != 0.0 and Fz > 0.0 and length > 0.0:
+        a = 0.5 * length
+        u[U_KAPPA] = st[_RS_Y + _F_S] / (lay[L_KTX] * 2.0 * a * a)       # kappa = F_s / C_x, Eq. (3.107)
+        u[U_FZ] = Fz
+        u[U_LEN] = length
+        u[U_KZ] = abs(K)
+        u[U_DX] = length / x.shape[0]
+        parabolic_nodes_kernel(Fz, a, 0.0, x, fz)
+        info = layer_step_kernel(y, u, x, fz, fx0, pv, lay[L_DT], lay[L_H], fo)
+        s = 1.0
+        if fo[O_FXP] != 0.0:
+            s = fo[O_FX] / fo[O_FXP]
+            if not abs(s - 1.0) >= 1e-12:             # also NaN
+                s = 1.0
+            else:
+                s = min(max(s, 0.0), 1.0)
+        lay[L_SCALE] = s
+    else:
+        # airborne: the brush forces decay (rhs_kernel's airborne branch)
+        info = layer_step_kernel(y, u, x[:0], fz[:0], fx0[:0], pv, lay[L_DT], lay[L_H], fo)
+        fo[:] = 0.0
+        lay[L_SCALE] = 1.0
+    no = out_in.shape[0]
+    for k in range(no):
+        work[k] = out_in[k]
+    Fy, Mx, Mz = rim_loads_kernel(y, u, pv)
+    aV = abs(V)
+    work[no] = Fy
+    work[no + 1] = Mx
+    work[no + 2] = Mz
+    work[no + 3] = -math.atan(lay[L_VY] / aV) if aV > 0.0 else 0.0                 # ISO 8855 alpha
+    work[no + 4] = (lay[L_RE] * out_in[4] - V) / aV if aV > 0.0 else 0.0          # practical slip, rim spin
+    work[no + 5] = lay[L_CAM] + y[GAM_B]
+    lay[L_BAD] = 0.0
+    for k in range(no, no + N_LAYER_OUT):
+        if not np.isfinite(work[k]):
+            lay[L_BAD] = k + 1
+            break
+    if lay[L_CODE] == 0.0 and lay[L_BAD] == 0.0 and info == 0:
+        for k in range(no + N_LAYER_OUT):
+            out[k] = work[k]
+    return info
 
 
 class WheelInputs(NamedTuple):
