@@ -60,6 +60,7 @@ RUNNERS = {
     "slip_sweep": "tire_fmu.scenarios.slip_sweep:run",
     "enveloping": "tire_fmu.scenarios.enveloping:run",
     "vertical_transfer": "tire_fmu.scenarios.vertical_transfer:run",
+    "cornering": "tire_fmu.scenarios.cornering:run",
 }
 
 REPO_SCENARIOS = Path(__file__).resolve().parents[2] / "scenarios"
