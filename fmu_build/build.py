@@ -1,25 +1,27 @@
 """Build the FMUs (``TireRing.fmu``, ``QuarterCar.fmu``) and make them FMI 2.0 compliant.
 
-``TireRing.fmu`` (:func:`build_fmu` with ``model="TireRing"``) is assembled here:
+Both FMUs are assembled here the same way (:func:`build_fmu`, :data:`MODELS`):
 
-- ``binaries/linux64/TireRing.so``: the project's FMI 2.0 layer (``native/fmi2_python.c``), compiled with the
-  host's C compiler; it embeds no Python and links no libpython (it finds the C API at run time);
-- ``resources/tire_fmu_<hash>/``: the parts of ``tire_fmu`` the model runs (interface, parameters, physics,
-  models), renamed per build so that two different builds can share a process, plus the adapter
-  (``tire_slave.py`` as ``fmu_slave.py``) and the state format (``fmu_state.py``), their absolute imports
-  made relative; ``resources/fmu_bootstrap.py`` and ``resources/fmu_runtime.json`` (GUID, package, host
-  requirements, parameter set);
-- ``resources/numba_cache/<digest>/``: the numba compile cache of that renamed package, compiled here by
-  :mod:`fmu_build.warm_kernels` (every kernel specialisation a master can reach), which the bootstrap copies into
-  the user's cache on first use, so that a fresh process on a host like the build machine compiles nothing
-  (:func:`_carried_compile_cache`);
-- ``modelDescription.xml``: written by pythonfmu from :mod:`fmu_build.tire_ring_description` and completed
-  by :mod:`fmu_build.model_description` (units, ranges, ModelStructure, log categories, content GUID).
+- ``binaries/linux64/<model>.so`` (and ``binaries/win64/<model>.dll`` when the mingw-w64 cross compiler is
+  installed): the project's FMI 2.0 layer (``native/fmi2_python.c``), compiled with the host's C compiler; it
+  embeds no Python and links no libpython (it finds the C API at run time);
+- ``resources/<prefix>_<hash>/``: the code the model runs, renamed per build so that two different builds can
+  share a process -- for TireRing the parts of ``tire_fmu`` it runs (interface, parameters, physics, models),
+  for QuarterCar ``quarter_car_model.py`` -- plus the adapter (``tire_slave.py`` or ``quarter_car_slave.py``,
+  as ``fmu_slave.py``) and the state format (``fmu_state.py``), their absolute imports made relative;
+  ``resources/fmu_bootstrap.py`` and ``resources/fmu_runtime.json`` (GUID, package, host requirements, and for
+  TireRing the parameter set);
+- TireRing only: ``resources/numba_cache/<digest>/``, the numba compile cache of that renamed package, compiled
+  here by :mod:`fmu_build.warm_kernels` (every kernel specialisation a master can reach), which the bootstrap
+  copies into the user's cache on first use, so that a fresh process on a host like the build machine compiles
+  nothing (:func:`_carried_compile_cache`); the quarter car has no kernels;
+- ``modelDescription.xml``: written by pythonfmu from the model's declaration (``tire_ring_description.py``,
+  ``quarter_car_description.py``) and completed by :mod:`fmu_build.model_description` (units, ranges,
+  ModelStructure, log categories, content GUID).  pythonfmu is used for nothing else.
 
-``--parameter-set NAME`` builds an FMU whose parameter start values are that built-in set's (and whose
-``parameter_set`` start is NAME); the default build is the default set.  ``QuarterCar.fmu`` (the demo
-vehicle) is still pythonfmu's builder and binary.  Archives are zipped deterministically (sorted entries,
-fixed timestamps), so building twice from the same sources gives identical bytes.
+``--parameter-set NAME`` builds a TireRing FMU whose parameter start values are that built-in set's (and whose
+``parameter_set`` start is NAME); the default build is the default set.  Archives are zipped deterministically
+(sorted entries, fixed timestamps), so building twice from the same sources gives identical bytes.
 ``canGetAndSetFMUstate``/``canSerializeFMUstate`` are declared true only if the caller's state probe
 passes on the freshly built FMU.
 
@@ -40,6 +42,7 @@ import sysconfig
 import tempfile
 import warnings
 import zipfile
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable
 from xml.etree import ElementTree as ET
@@ -55,19 +58,45 @@ WARM_KERNELS = HERE / "warm_kernels.py"
 CARRIED_CACHE = "numba_cache"
 SEED_MODULE = "physics._jit"
 
-#: model identifier -> (entry script or description module, (package, parts of it embedded in resources/),
-#: extra files).  The FMU carries only what it runs: the interface, the parameter sets, the physics and the
-#: models -- not the scenarios, studies, UQ, CLI or plots -- and only these parts feed the source hash.
-MODELS = {
-    "TireRing": (HERE / "tire_ring_description.py",
-                 (("tire_fmu", ("__init__.py", "interface.py", "parameters", "physics", "models")),),
-                 (HERE / "tire_slave.py", HERE / "fmu_state.py")),
-    "QuarterCar": (HERE / "quarter_car_fmu_slave.py", (), (HERE / "quarter_car_model.py", HERE / "fmu_state.py")),
-}
 
-#: The Python packages TireRing needs in the host's environment (checked at fmi2Instantiate, with a message): numba
-#: compiles the model's kernels (issue 13), with the version floor of pyproject.toml.
+@dataclass(frozen=True)
+class ModelSpec:
+    """What one FMU is built from.
+
+    Attributes:
+        description: the pythonfmu declaration of its variables (build time only: the raw modelDescription).
+        slave: the adapter of the native layer's slave protocol, embedded as ``<package>/fmu_slave.py``.
+        files: other files embedded beside the adapter.
+        packages: (package, parts of it embedded in the renamed package).  The FMU carries only what it runs:
+            for TireRing the interface, the parameter sets, the physics and the models -- not the scenarios,
+            studies, UQ, CLI or plots -- and only these parts feed the source hash.
+        prefix: the embedded package is ``<prefix>_<hash of its code>``.
+        requires: the Python packages the FMU needs in the host's environment (checked at fmi2Instantiate, with
+            a message), with the version floors of pyproject.toml.
+        kernels: it has numba kernels, whose compile cache the FMU carries (:func:`_carried_compile_cache`).
+    """
+
+    description: Path
+    slave: Path
+    files: tuple[Path, ...]
+    packages: tuple[tuple[str, tuple[str, ...]], ...]
+    prefix: str
+    requires: tuple[str, ...]
+    kernels: bool
+
+
+#: TireRing's host requirements: numba compiles the model's kernels (issue 13).
 HOST_REQUIREMENTS = ("numpy>=1.24", "scipy>=1.10", "numba>=0.60")
+
+MODELS = {
+    "TireRing": ModelSpec(HERE / "tire_ring_description.py", HERE / "tire_slave.py", (HERE / "fmu_state.py",),
+                          (("tire_fmu", ("__init__.py", "interface.py", "parameters", "physics", "models")),),
+                          "tire_fmu", HOST_REQUIREMENTS, kernels=True),
+    # the quarter car's discretisation is scipy.linalg.expm on numpy arrays; fmu_state.py needs numpy
+    "QuarterCar": ModelSpec(HERE / "quarter_car_description.py", HERE / "quarter_car_slave.py",
+                            (HERE / "quarter_car_model.py", HERE / "fmu_state.py"), (), "quarter_car",
+                            ("numpy>=1.24", "scipy>=1.10"), kernels=False),
+}
 
 #: Files of embedded packages that belong in the FMU (code and package data only).
 _EMBED_SUFFIXES = (".py", ".toml", ".csv", ".json")
@@ -86,8 +115,9 @@ def _package_dir(name: str) -> Path:
 
 def _embedded_files(model: str) -> list[tuple[str, Path]]:
     """(archive path under resources/, source path) of every embedded package file, sorted."""
-    files = [(path.name, path) for path in MODELS[model][2]]
-    for package, parts in MODELS[model][1]:
+    spec = MODELS[model]
+    files = [(path.name, path) for path in (spec.slave, *spec.files)]
+    for package, parts in spec.packages:
         root = _package_dir(package)
         for path in sorted(root.rglob("*")):
             rel = path.relative_to(root)
@@ -100,28 +130,30 @@ def _embedded_files(model: str) -> list[tuple[str, Path]]:
 
 
 def source_hash(model: str = "TireRing", parameter_set: str | None = None) -> str:
-    """Hash [hex sha256] of everything the FMU is built from: entry script, build code, embedded packages,
-    the native layer, the pythonfmu version (and, for QuarterCar, its binaries), the parameter set and the
-    compiler. The FMU runner caches built FMUs under this key."""
+    """Hash [hex sha256] of everything the FMU is built from: its declaration, build code, embedded files, the
+    native layer and its bootstrap, the pythonfmu version (its description writer), the parameter set and the
+    compilers (and, for TireRing, the kernel warm-up and the host its compile cache depends on). The FMU runner
+    caches built FMUs under this key."""
     import pythonfmu
 
-    script = MODELS[model][0]
+    from tire_fmu.interface import LOG_CATEGORIES
+
+    spec = MODELS[model]
     digest = hashlib.sha256()
-    parts = [("script", script), ("build", Path(__file__).resolve()),
-             ("model_description", HERE / "model_description.py")]
-    if model == "TireRing":
-        parts += [("native", NATIVE_SOURCE), ("bootstrap", BOOTSTRAP), ("warm_kernels", WARM_KERNELS)]
+    parts = [("script", spec.description), ("build", Path(__file__).resolve()),
+             ("model_description", HERE / "model_description.py"), ("native", NATIVE_SOURCE),
+             ("bootstrap", BOOTSTRAP)]
+    if spec.kernels:
+        parts.append(("warm_kernels", WARM_KERNELS))
     parts += [(arc, path) for arc, path in _embedded_files(model)]
     for arc, path in parts:
         digest.update(arc.encode() + b"\0" + path.read_bytes() + b"\0")
     digest.update(pythonfmu.__version__.encode())
-    if model == "TireRing":
-        digest.update(f"parameter_set={parameter_set or ''}\0compiler={_compiler_id()}\0"
-                      f"win64={shutil.which(WIN64_COMPILER) or ''}\0{_compile_host()}\0".encode())
-    else:
-        for binary in sorted((Path(pythonfmu.__file__).parent / "resources" / "binaries").rglob("*")):
-            if binary.is_file():
-                digest.update(binary.read_bytes())
+    digest.update(repr(sorted(LOG_CATEGORIES.items())).encode())  # the declaration's (QuarterCar embeds no interface)
+    digest.update(f"parameter_set={parameter_set or ''}\0compiler={_compiler_id()}\0"
+                  f"win64={shutil.which(WIN64_COMPILER) or ''}\0".encode())
+    if spec.kernels:
+        digest.update(f"{_compile_host()}\0".encode())
     return digest.hexdigest()
 
 
@@ -235,7 +267,7 @@ def without_compile_cache(fmu: str | Path, dest: str | Path) -> Path:
 def _compiler() -> str:
     cc = os.environ.get("CC") or shutil.which("gcc") or shutil.which("cc")
     if not cc:
-        raise BuildError("building TireRing.fmu needs a C compiler (gcc or $CC) for its FMI layer "
+        raise BuildError("building the FMUs needs a C compiler (gcc or $CC) for their FMI layer "
                          "(fmu_build/native/fmi2_python.c)")
     return cc
 
@@ -267,10 +299,11 @@ def _libpython() -> str:
 def compile_native(model_identifier: str, work: Path) -> bytes:
     """Compile the FMI layer for linux64 and return the shared library's bytes."""
     if not sys.platform.startswith("linux"):
-        raise BuildError("the TireRing FMU is built on linux64 only (its FMI layer is compiled there)")
+        raise BuildError("the FMUs are built on linux64 only (their FMI layer is compiled there)")
     out = work / f"{model_identifier}.so"
     cmd = [_compiler(), "-std=c99", "-O2", "-fPIC", "-shared", "-fvisibility=hidden", "-Wall",
            "-Wno-format-truncation", f"-I{_fmi_headers()}", f'-DTIRE_FMU_LIBPYTHON="{_libpython()}"',
+           f'-DTIRE_FMU_MODEL="{model_identifier}"',
            f"-ffile-prefix-map={HERE}=fmu_build", str(NATIVE_SOURCE), "-o", str(out), "-ldl", "-lpthread"]
     proc = subprocess.run(cmd, capture_output=True, text=True)
     if proc.returncode != 0:
@@ -294,6 +327,7 @@ def compile_native_win64(model_identifier: str, work: Path) -> bytes | None:
         return None
     out = work / f"{model_identifier}.dll"
     cmd = [cc, "-std=c99", "-O2", "-shared", "-Wall", "-Wno-format-truncation", f"-I{_fmi_headers()}",
+           f'-DTIRE_FMU_MODEL="{model_identifier}"',
            f"-ffile-prefix-map={HERE}=fmu_build", str(NATIVE_SOURCE), "-o", str(out),
            "-Wl,--no-insert-timestamp,--disable-auto-image-base", "-static-libgcc"]
     proc = subprocess.run(cmd, capture_output=True, text=True)
@@ -317,24 +351,6 @@ def embed_module_source(text: str) -> str:
         raise BuildError("the embedded adapter imports tire_fmu/fmu_build/pythonfmu in a way the build cannot "
                          "make relative (use 'from tire_fmu.x import y')")
     return out
-
-
-class _ScriptPath:
-    """Put the entry scripts' folder first on ``sys.path`` (they import their adapter as a sibling module)."""
-
-    def __enter__(self):
-        sys.path.insert(0, str(HERE))
-
-    def __exit__(self, *exc):
-        sys.path.remove(str(HERE))
-
-
-def _load_slave_module(script: Path):
-    spec = importlib.util.spec_from_file_location(f"_fmu_build_meta_{script.stem}", script)
-    module = importlib.util.module_from_spec(spec)
-    with _ScriptPath():
-        spec.loader.exec_module(module)
-    return module
 
 
 def _write_zip(path: Path, entries: dict[str, bytes]) -> None:
@@ -366,9 +382,9 @@ def build_fmu(out_dir: str | Path = "dist", model: str = "TireRing", *,
         quiet: do not print the capability probe result.
         parameter_set: TireRing only: the built-in parameter set whose values are the parameters' start values
             (default: :data:`tire_fmu.parameters.DEFAULT_SET`).
-        compile_cache: TireRing only: carry the compiled kernels (``resources/numba_cache``, see
-            :func:`_carried_compile_cache`); False builds the FMU without them (its first use then compiles), as
-            does a failed warm-up (with a warning saying why).
+        compile_cache: TireRing only (the model with kernels): carry the compiled kernels
+            (``resources/numba_cache``, see :func:`_carried_compile_cache`); False builds the FMU without them (its
+            first use then compiles), as does a failed warm-up (with a warning saying why).
 
     Raises:
         BuildError: unknown model or parameter set, missing unit/description, no C compiler, pythonfmu failure.
@@ -377,13 +393,9 @@ def build_fmu(out_dir: str | Path = "dist", model: str = "TireRing", *,
         raise BuildError(f"unknown model {model!r}; known: {sorted(MODELS)}")
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
-    if model == "TireRing":
-        entries, xml, metadata, finish = _tire_ring_entries(parameter_set, compile_cache, quiet)
-    else:
-        if parameter_set:
-            raise BuildError("--parameter-set applies to TireRing only")
-        entries, xml, metadata = _pythonfmu_entries(model)
-        finish = None
+    if parameter_set and model != "TireRing":
+        raise BuildError("--parameter-set applies to TireRing only")
+    entries, xml, metadata, finish = _fmu_entries(model, parameter_set, compile_cache, quiet)
 
     def assemble(flags: dict) -> dict[str, bytes]:
         content = hashlib.sha256()
@@ -392,8 +404,7 @@ def build_fmu(out_dir: str | Path = "dist", model: str = "TireRing", *,
         out = dict(entries)
         out["modelDescription.xml"] = description = postprocess_model_description(xml, metadata, flags,
                                                                                   content.hexdigest())
-        if finish is not None:
-            finish(out, ET.fromstring(description).get("guid"))
+        finish(out, ET.fromstring(description).get("guid"))
         return out
 
     target = out_dir / fmu_file_name(model, parameter_set)
@@ -406,48 +417,62 @@ def build_fmu(out_dir: str | Path = "dist", model: str = "TireRing", *,
     return target
 
 
-def _tire_ring_entries(parameter_set: str | None, compile_cache: bool = True, quiet: bool = False):
-    """Archive entries (without modelDescription.xml), raw description, metadata and the GUID step of TireRing."""
+def _declaration(model: str, parameter_set: str | None):
+    """The model's pythonfmu declaration, the names of its slave's variable table (value-reference order), its
+    variable metadata, and what ``fmu_runtime.json`` says besides the common keys."""
+    spec = MODELS[model]
+    slave = importlib.import_module(f".{spec.slave.stem}", __package__)
+    declared = getattr(importlib.import_module(f".{spec.description.stem}", __package__), model)
+    if model != "TireRing":
+        return declared(), [v.name for v in slave.variable_table()], slave.fmi_metadata(), {}
     from tire_fmu.parameters import BUILTIN_SETS, DEFAULT_SET
-
-    from .tire_ring_description import TireRing
-    from .tire_slave import fmi_metadata, variable_table
 
     chosen = parameter_set or DEFAULT_SET
     if chosen not in BUILTIN_SETS:
         raise BuildError(f"unknown parameter set {chosen!r}; built-in sets: {', '.join(BUILTIN_SETS)} (a TOML "
                          "file can be chosen at run time with the 'parameter_set' parameter)")
+    return (declared(parameter_set=chosen), [v.name for v in slave.variable_table(chosen)], slave.fmi_metadata(),
+            {"model": "coupled", "parameter_set": chosen})
+
+
+#: The embedded package's ``__init__.py`` when the model embeds no package of its own (QuarterCar).
+_PACKAGE_INIT = b'"""The code of this FMU, under a per-build name (fmu_build/build.py)."""\n'
+
+
+def _fmu_entries(model: str, parameter_set: str | None, compile_cache: bool = True, quiet: bool = False):
+    """Archive entries (without modelDescription.xml), raw description, metadata and the GUID step of ``model``."""
+    spec = MODELS[model]
+    slave, names, metadata, runtime_extra = _declaration(model, parameter_set)
     # The embedded package, renamed after a hash of its code: a different build never reuses these modules.
     files: dict[str, bytes] = {}
-    for arc, path in _embedded_files("TireRing"):
-        if arc == "tire_slave.py":
-            files["fmu_slave.py"] = embed_module_source(path.read_text(encoding="utf-8")).encode("utf-8")
-        elif "/" not in arc:
-            files[arc] = path.read_bytes()
-        else:
+    for arc, path in _embedded_files(model):
+        if "/" in arc:                                      # a file of an embedded package
             files[arc.split("/", 1)[1]] = path.read_bytes()
+        else:                                               # the adapter (as fmu_slave.py) and the files beside it
+            name = "fmu_slave.py" if path == spec.slave else arc
+            files[name] = embed_module_source(path.read_text(encoding="utf-8")).encode("utf-8")
+    files.setdefault("__init__.py", _PACKAGE_INIT)
     code = hashlib.sha256()
     for rel in sorted(files):
         code.update(rel.encode() + b"\0" + hashlib.sha256(files[rel]).digest())
-    package = f"tire_fmu_{code.hexdigest()[:12]}"
+    package = f"{spec.prefix}_{code.hexdigest()[:12]}"
     entries = {f"resources/{package}/{rel}": data for rel, data in files.items()}
     entries["resources/fmu_bootstrap.py"] = BOOTSTRAP.read_bytes()
-    runtime = {"format": 1, "model_identifier": "TireRing", "guid": "", "package": package,
-               "slave_module": "fmu_slave", "model": "coupled", "parameter_set": chosen,
-               "requires": list(HOST_REQUIREMENTS), "python": ">=3.10"}
+    runtime = {"format": 1, "model_identifier": model, "guid": "", "package": package,
+               "slave_module": "fmu_slave", **runtime_extra, "requires": list(spec.requires), "python": ">=3.10"}
     entries["resources/fmu_runtime.json"] = _runtime_json(runtime)
     with tempfile.TemporaryDirectory(prefix="tire_fmu_build_") as tmp:
-        entries["binaries/linux64/TireRing.so"] = compile_native("TireRing", Path(tmp))
-        dll = compile_native_win64("TireRing", Path(tmp))
+        entries[f"binaries/linux64/{model}.so"] = compile_native(model, Path(tmp))
+        dll = compile_native_win64(model, Path(tmp))
         if dll is not None:
-            entries["binaries/win64/TireRing.dll"] = dll
-    if compile_cache:
+            entries[f"binaries/win64/{model}.dll"] = dll
+    if spec.kernels and compile_cache:
         try:
             carried = _carried_compile_cache(entries, runtime, quiet)
         except BuildError as exc:
             # the FMU still works (its first use compiles): build it, and say loudly why it is slow to start
             message = f"the FMU carries no compile cache, its first use will compile every kernel: {exc}"
-            print(f"[build] TireRing: {message}", file=sys.stderr)
+            print(f"[build] {model}: {message}", file=sys.stderr)
             warnings.warn(message, stacklevel=2)
             carried = {}
         if carried:
@@ -455,48 +480,20 @@ def _tire_ring_entries(parameter_set: str | None, compile_cache: bool = True, qu
             runtime["compile_cache"] = {"path": CARRIED_CACHE, "module": SEED_MODULE}
             entries["resources/fmu_runtime.json"] = _runtime_json(runtime)
 
-    slave = TireRing(parameter_set=chosen)
     options = {"needsExecutionTool": True, "canHandleVariableCommunicationStepSize": True,
                "canInterpolateInputs": False, "canBeInstantiatedOnlyOncePerProcess": False,
                "canGetAndSetFMUstate": True, "canSerializeFMUstate": True}
     xml = ET.tostring(slave.to_xml(options), encoding="utf-8")
-    names = [sv.get("name") for sv in ET.fromstring(xml).find("ModelVariables")]
-    refs = [int(sv.get("valueReference")) for sv in ET.fromstring(xml).find("ModelVariables")]
-    if names != [v.name for v in variable_table(chosen)] or refs != list(range(len(names))):
-        raise BuildError("the declared value references do not match the slave's variable table")
+    declared = ET.fromstring(xml).find("ModelVariables")
+    if ([sv.get("name") for sv in declared] != names
+            or [int(sv.get("valueReference")) for sv in declared] != list(range(len(names)))):
+        raise BuildError(f"the declared value references of {model} do not match the slave's variable table")
 
     def finish(out: dict[str, bytes], guid: str) -> None:
         out["resources/fmu_runtime.json"] = _runtime_json({**runtime, "guid": guid})
 
-    return entries, xml, fmi_metadata(), finish
+    return entries, xml, metadata, finish
 
 
 def _runtime_json(data: dict) -> bytes:
     return (json.dumps(data, indent=1, sort_keys=True) + "\n").encode("utf-8")
-
-
-def _pythonfmu_entries(model: str):
-    """Archive entries (without modelDescription.xml), raw description and metadata of a pythonfmu FMU."""
-    from pythonfmu import FmuBuilder
-
-    script = MODELS[model][0]
-    metadata = _load_slave_module(script).fmi_metadata()
-    with tempfile.TemporaryDirectory(prefix="tire_fmu_build_") as tmp:
-        tmp = Path(tmp)
-        stage = tmp / "stage"
-        for arc, src in _embedded_files(model):
-            dest = stage / arc
-            dest.parent.mkdir(parents=True, exist_ok=True)
-            shutil.copyfile(src, dest)
-        project_files = sorted(p for p in stage.iterdir()) if stage.exists() else []
-        with _ScriptPath():
-            raw = FmuBuilder.build_FMU(script, dest=tmp / "raw", project_files=project_files,
-                                       canGetAndSetFMUstate=True, canSerializeFMUstate=True)
-        entries: dict[str, bytes] = {}
-        with zipfile.ZipFile(raw) as zf:
-            for name in zf.namelist():
-                if name.endswith("/") or "__pycache__" in name or name.endswith(".pyc"):
-                    continue
-                entries[name] = zf.read(name)
-    xml = entries.pop("modelDescription.xml")
-    return entries, xml, metadata

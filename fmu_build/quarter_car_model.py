@@ -12,13 +12,17 @@ Integration is exact for an input held constant over the communication step (zer
 exponential of the augmented system, cached per step size), so the result does not depend on an internal
 step. Default values: m_s = 350 kg, m_u = 40 kg, k_s = 20 kN/m, c_s = 1.5 kN.s/m, g = 9.81 m/s2.
 
-Errors follow the tire's contract (status codes 0 OK, 1 Warning, 2 Discard, 3 Error as in FMI 2.0): a
-non-finite ``Fz`` or a step outside [1e-6, 1] s makes :meth:`QuarterCarModel.do_step` return Discard (state
-unchanged) with a message naming the variable and the value; bad parameters make
-:meth:`~QuarterCarModel.exit_initialisation` return Error, and then every step is discarded.
+Errors follow the tire's contract (:class:`tire_fmu.models.instance.TireInstance`; status codes 0 OK,
+1 Warning, 2 Discard, 3 Error as in FMI 2.0; no step is ever discarded): a non-finite ``Fz``, a step outside
+[1e-6, 1] s or a ``current_time`` that is not where the last step ended (:data:`TIME_TOLERANCE`) makes
+:meth:`QuarterCarModel.do_step` return Error with a message naming the variable and the value; the state and the
+outputs are unchanged, and the instance is in error (every later step returns Error, naming the first cause)
+until :meth:`~QuarterCarModel.reset` or :meth:`~QuarterCarModel.set_state` (fmi2Reset, fmi2SetFMUstate).  Bad
+parameters make :meth:`~QuarterCarModel.exit_initialisation` return Error, with the same error state.
 
 ``QuarterCarModel`` has the calls of :class:`tire_fmu.models.instance.TireInstance`, so the FMU slave
-(``quarter_car_fmu_slave.py``) and the Python runner drive it the same way.
+(``quarter_car_slave.py``, behind the project's native FMI layer) and the Python runner drive it the same way.
+The module imports numpy and scipy only (it is embedded in ``QuarterCar.fmu`` without ``tire_fmu``).
 """
 
 from __future__ import annotations
@@ -30,6 +34,9 @@ import numpy as np
 MIN_STEP = 1e-6
 MAX_STEP = 1.0
 OK, WARNING, DISCARD, ERROR = 0, 1, 2, 3
+#: Allowed mismatch of a step's currentCommunicationPoint against the end of the last step, as a fraction of the
+#: step size (plus 1e-12 of the time): the value of :data:`tire_fmu.interface.TIME_TOLERANCE` (a test checks it).
+TIME_TOLERANCE = 1e-6
 
 #: Parameters: name -> (unit, start, min, max, description)
 PARAMETERS = {
@@ -86,6 +93,7 @@ class QuarterCarModel:
         self._values: dict[str, object] = {}
         self._mode = "instantiated"
         self._failure = ""
+        self.time = 0.0
         self._x = np.zeros(4)  # deviations: d_s, v_s, d_u, v_u
         self._cache: dict[float, tuple] = {}
         for name, (_u, start, _lo, _hi, desc) in PARAMETERS.items():
@@ -104,7 +112,7 @@ class QuarterCarModel:
     def set(self, name: str, value) -> int:
         """Set an input or parameter; returns OK, or WARNING when a parameter is set after initialisation."""
         if self.variables[name] == "input":
-            self._values[name] = float(value)  # checked in do_step, where a Discard can be returned
+            self._values[name] = float(value)  # checked in do_step, which returns Error for a bad one
             return OK
         if self._mode in ("stepping", "failed"):
             self.report(f"parameter {name!r} has variability 'fixed': setting it to {value!r} after "
@@ -151,7 +159,7 @@ class QuarterCarModel:
 
     # ---- life cycle ----
     def setup_experiment(self, start_time):
-        pass
+        self.time = float(start_time)
 
     def enter_initialisation(self):
         self._mode = "initialization"
@@ -168,26 +176,43 @@ class QuarterCarModel:
         return OK
 
     def reset(self):
+        """Back to the instantiated state with the start values, as after construction (fmi2Reset)."""
         self.__init__(self._log)
+
+    @property
+    def wants_to_terminate(self) -> bool:
+        """True once the instance is in error (a failed step or initialisation): fmi2Terminated."""
+        return self._mode == "failed"
 
     def terminate(self):
         pass
 
+    def _fail(self, message: str, keep_failure: bool = False) -> int:
+        """Report ``message`` as ERROR and put the instance in error (the first cause is kept as the failure)."""
+        if not keep_failure:
+            self._mode, self._failure = "failed", message
+        self.report(message, ERROR)
+        return ERROR
+
     def do_step(self, current_time, step_size) -> int:
-        if self._mode == "failed":
-            self.report(f"doStep at t={current_time!r} s refused: {self._failure}")
-            return DISCARD
+        """Advance one communication step; OK or ERROR (state and outputs unchanged, instance in error)."""
         if self._mode != "stepping":
-            self.report(f"doStep at t={current_time!r} s called before fmi2ExitInitializationMode")
-            return DISCARD
-        if not (math.isfinite(step_size) and MIN_STEP <= step_size <= MAX_STEP):
-            self.report(f"doStep at t={current_time!r} s: communication step size = {step_size!r} s is outside "
-                        f"[{MIN_STEP:g}, {MAX_STEP:g}] s")
-            return DISCARD
+            if self._mode == "failed":
+                return self._fail(f"doStep at t={current_time!r} s refused: the instance is in error since "
+                                  f"{self._failure} (call fmi2Reset, or fmi2SetFMUstate with a state saved before)",
+                                  keep_failure=True)
+            return self._fail(f"doStep at t={current_time!r} s called before fmi2ExitInitializationMode",
+                              keep_failure=True)
+        if not MIN_STEP <= step_size <= MAX_STEP:                  # NaN and inf fail too
+            return self._fail(f"doStep at t={current_time!r} s: communication step size = {step_size!r} s is "
+                              f"outside [{MIN_STEP:g}, {MAX_STEP:g}] s")
+        if not abs(current_time - self.time) <= TIME_TOLERANCE * step_size + 1e-12 * max(1.0, abs(self.time)):
+            return self._fail(f"doStep: currentCommunicationPoint = {current_time!r} s is not the end of the last "
+                              f"step, {self.time!r} s (FMI 2.0 steps continue where the last one ended; "
+                              f"fmi2SetFMUstate restores an earlier time)")
         fz = self._values["Fz"]
         if not math.isfinite(fz):
-            self.report(f"doStep at t={current_time!r} s: input 'Fz' = {fz!r} N is not finite")
-            return DISCARD
+            return self._fail(f"doStep at t={current_time!r} s: input 'Fz' = {fz!r} N is not finite")
         try:
             v = self._values
             key = float(step_size)
@@ -198,22 +223,23 @@ class QuarterCarModel:
             _a, _b, phi, gamma = self._cache[key]
             x = phi @ self._x + gamma * (fz - (v["m_s"] + v["m_u"]) * v["g"])
             if not np.all(np.isfinite(x)):
-                self.report(f"doStep at t={current_time!r} s: the state became non-finite (Fz = {fz!r} N)")
-                return DISCARD
-            self._x = x
-            self._update_outputs()
-        except Exception as exc:  # a model failure is a discarded step, never an exception
-            self.report(f"doStep at t={current_time!r} s: {type(exc).__name__}: {exc}")
-            return DISCARD
+                return self._fail(f"doStep at t={current_time!r} s: the state became non-finite (Fz = {fz!r} N)")
+        except Exception as exc:  # a model failure is an error of the step, never an exception
+            return self._fail(f"doStep at t={current_time!r} s: {type(exc).__name__}: {exc}")
+        self._x = x
+        self._update_outputs()
+        self.time = current_time + step_size
         return OK
 
     def get_state(self):
         return {"values": dict(self._values), "mode": self._mode, "failure": self._failure,
-                "x": self._x.copy()}
+                "x": self._x.copy(), "time": self.time}
 
     def set_state(self, state):
-        self._values = dict(state["values"])
-        self._mode = state["mode"]
-        self._failure = state["failure"]
-        self._x = np.array(state["x"], dtype=float)
+        """Restore :meth:`get_state`'s snapshot (the error state too); raises on a malformed one."""
+        values, mode, failure = dict(state["values"]), str(state["mode"]), str(state["failure"])
+        x, when = np.array(state["x"], dtype=float), float(state["time"])
+        if x.shape != (4,) or set(values) != set(self.variables):
+            raise ValueError("the state's vector or variables do not fit a quarter car")
+        self._values, self._mode, self._failure, self._x, self.time = values, mode, failure, x, when
         self._cache = {}

@@ -1,5 +1,5 @@
 /*
- * The project's FMI 2.0 Co-Simulation layer for a Python slave (TireRing.fmu).
+ * The project's FMI 2.0 Co-Simulation layer for a Python slave (TireRing.fmu, QuarterCar.fmu).
  *
  * It replaces pythonfmu's binary.  pythonfmu 0.7.0 maps every Python exception to fmi2Fatal, cannot return
  * fmi2Error from fmi2ExitInitializationMode, checks neither GUID nor fmuType nor the calling sequence, and its
@@ -51,6 +51,9 @@
 
 #ifndef TIRE_FMU_LIBPYTHON
 #define TIRE_FMU_LIBPYTHON "" /* the build's libpython, tried last */
+#endif
+#ifndef TIRE_FMU_MODEL
+#define TIRE_FMU_MODEL "TireRing" /* the model identifier, in messages written to stderr */
 #endif
 
 /* ---- the Python C API, resolved at run time (stable ABI functions only) -------------------------------- */
@@ -255,7 +258,7 @@ static void emit(Instance *in, fmi2Status status, const char *category, const ch
     if (status >= fmi2Error && in->state != S_ERROR) snprintf(in->last_error, sizeof in->last_error, "%s", text);
     if (!in->cb.logger) {
         /* FMI 2.0 requires a logger; a master without one still sees why the FMU stopped */
-        if (status >= fmi2Error) fprintf(stderr, "%s: %s\n", in->name ? in->name : "TireRing", text);
+        if (status >= fmi2Error) fprintf(stderr, "%s: %s\n", in->name ? in->name : TIRE_FMU_MODEL, text);
         return;
     }
     int idx = category_index(category);
@@ -487,7 +490,7 @@ static void free_instance(Instance *in) {
 /* fmi2Instantiate's NULL: the reason, already logged, goes to stderr too -- a master that does not check for NULL
  * (the Ecos command line crashes on it) or that shows its FMUs' log only at debug level still says why. */
 static fmi2Component instantiate_failed(Instance *in) {
-    fprintf(stderr, "TireRing FMU, instance '%s': %s (fmi2Instantiate returns NULL)\n", in->name, in->last_error);
+    fprintf(stderr, TIRE_FMU_MODEL " FMU, instance '%s': %s (fmi2Instantiate returns NULL)\n", in->name, in->last_error);
     fflush(stderr);
     free_instance(in);
     return NULL;
@@ -662,7 +665,7 @@ fmi2Status fmi2DoStep(fmi2Component c, fmi2Real currentCommunicationPoint, fmi2R
                   "not logged)", currentCommunicationPoint, in->last_error);
             /* A master that steps on after fmi2Error has ignored the status; those masters (ecospy, Ecos) show
              * their FMUs' log only at debug level, so the cause goes to stderr as well, once per error. */
-            fprintf(stderr, "TireRing FMU, instance '%s': fmi2DoStep at t=%.17g s after fmi2Error (the master "
+            fprintf(stderr, TIRE_FMU_MODEL " FMU, instance '%s': fmi2DoStep at t=%.17g s after fmi2Error (the master "
                     "ignored the status; the outputs are held at their last valid values): %s\n", in->name,
                     currentCommunicationPoint, in->last_error);
             fflush(stderr);

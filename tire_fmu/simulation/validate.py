@@ -12,7 +12,7 @@ Checks (TireRing; the QuarterCar FMU gets the applicable subset):
   a second instance) continue bit-identically in every contact regime (flat-road table, compiled solve on a
   cleat, Python route, preview road: :func:`state_scenarios`); two instances interleaved equal each run alone;
 - the bad-input matrix: each case gives its documented status and a message naming variable and value,
-  outputs stay finite, and a discarded step leaves the state untouched;
+  outputs stay finite and untouched, and the instance stays in error until fmi2SetFMUstate or fmi2Reset;
 - the declared capability flags match what works; optionally: no RSS growth over many steps.
 
 Physics does not matter here: the checks use a small mesh (``n_nodes`` 120, ``n_modes`` 20).
@@ -345,10 +345,10 @@ class BadCase:
         init_inputs: inputs overriding the scenario's first sample before leaving initialisation.
         step_inputs: inputs overriding the scenario at the faulty (4th) step.
         dt: communication step of the faulty step [s] (None: the scenario's).
-        status: expected status of the faulty call: "OK" or "Error" (TireRing; the pythonfmu QuarterCar:
-            "Discard") for the 4th step, or "Error" for ``fmi2ExitInitializationMode`` (a bad parameter or initial
-            input).  After an Error the instance is in the FMI error state: it refuses steps with fmi2Error and
-            reports fmi2Terminated until ``fmi2Reset`` or ``fmi2SetFMUstate``.
+        status: expected status of the faulty call: "OK" or "Error" for the 4th step, or "Error" for
+            ``fmi2ExitInitializationMode`` (a bad parameter or initial input).  After an Error the instance is in
+            the FMI error state: it refuses steps with fmi2Error and reports fmi2Terminated until ``fmi2Reset`` or
+            ``fmi2SetFMUstate``.
         must_contain: substrings the FMU's error message must contain (variable name, value).
         check: optional extra check on the outputs after the faulty step -> (ok, detail).
     """
@@ -430,14 +430,20 @@ def tire_bad_input_matrix() -> list[BadCase]:
 
 
 def qc_bad_input_matrix() -> list[BadCase]:
-    nan = float("nan")
-    return [
-        BadCase("NaN Fz", "Discard", ("Fz", "nan"), step_inputs={"Fz": nan}),
-        BadCase("communication step 1e-06 s", "OK", dt=1e-6),
-        BadCase("communication step 1.0 s", "OK", dt=1.0),
-        BadCase("communication step 2.0 s", "Discard", ("communication step size", "2.0"), dt=2.0),
-        BadCase("negative m_s", "Discard", ("m_s", "-1.0"), parameters={"m_s": -1.0}),
+    """The documented bad-input behaviour of QuarterCar (``fmu_build/quarter_car_model.py``), the tire's contract:
+    a non-finite ``Fz`` or a bad step size is fmi2Error at the step, a bad parameter fmi2Error at
+    ``fmi2ExitInitializationMode``, each with a message naming the variable and the value."""
+    nan, inf = float("nan"), float("inf")
+    cases = [BadCase(f"{label} Fz", "Error", ("Fz", repr(value)), step_inputs={"Fz": value})
+             for label, value in (("NaN", nan), ("+inf", inf), ("-inf", -inf))]
+    cases += [BadCase(f"communication step {dt!r} s", "OK", dt=dt) for dt in (1e-6, 1.0)]
+    cases += [BadCase(f"communication step {dt!r} s", "Error", ("communication step size", repr(dt)), dt=dt)
+              for dt in (0.0, -1e-3, 5e-7, 2.0, nan)]
+    cases += [
+        BadCase("negative m_s", "Error", ("m_s", "-1.0"), parameters={"m_s": -1.0}),
+        BadCase("NaN k_s", "Error", ("k_s", "nan"), parameters={"k_s": nan}),
     ]
+    return cases
 
 
 _STATUS_NAMES = {2: "Discard", 3: "Error", 4: "Fatal"}
@@ -446,10 +452,9 @@ _STATUS_NAMES = {2: "Discard", 3: "Error", 4: "Fatal"}
 def run_bad_case(fmu_path: Path, model: str, case: BadCase, inst: FmuRunner | None = None) -> tuple[bool, str]:
     """Run one bad-input case: 3 good steps, the faulty step, then 3 good steps (checking recovery).
 
-    A case that fails initialisation stops at ``fmi2ExitInitializationMode`` (TireRing: fmi2Error; the pythonfmu
-    QuarterCar returns fmi2OK there and discards the first step instead).  A TireRing step that fails (fmi2Error)
-    must leave the outputs as they were, refuse the next step, and continue bit-identically to a clean run after
-    ``fmi2SetFMUstate`` with the state saved before it.
+    A case that fails initialisation stops at ``fmi2ExitInitializationMode`` with fmi2Error.  A step that fails
+    (fmi2Error) must leave the outputs as they were, refuse the next step, and continue bit-identically to a clean
+    run after ``fmi2SetFMUstate`` with the state saved before it.
     """
     sc = reference_scenario(model, n_steps=8)
     own = inst is None
@@ -459,8 +464,6 @@ def run_bad_case(fmu_path: Path, model: str, case: BadCase, inst: FmuRunner | No
         after = inst.get(sc.outputs)
         message = inst.get(["error_message"])["error_message"]
         problems = _judge(case, status, before, after, message, " | ".join(m[2] for m in inst.messages))
-        if status == "Discard" and not bad_setup:
-            problems += _recovery_problems(inst, sc, model)
         if status == "Error" and not bad_setup:
             problems += _error_recovery_problems(inst, sc, saved, case)
         if status in ("Discard", "Error") and bad_setup:
@@ -524,17 +527,6 @@ def _judge(case: BadCase, status: str, before, after: dict, message: str, logged
         ok, detail = case.check(after)
         if not ok:
             problems.append(detail)
-    return problems
-
-
-def _recovery_problems(inst: FmuRunner, sc: Scenario, model: str) -> list[str]:
-    """After a rejected input the slave does not ask to stop, and continuing equals a clean run."""
-    problems = []
-    if model == "TireRing" and inst.wants_to_terminate() is True:  # pythonfmu's QuarterCar says True
-        problems.append("fmi2GetBooleanStatus(fmi2Terminated) is true after a recoverable Discard")
-    diff = _continuation_difference(inst, sc)
-    if diff is not None:
-        problems.append(f"state not rolled back (max |diff| {diff:.3g})")
     return problems
 
 
