@@ -241,6 +241,29 @@ def test_cli_build(tmp_path):
     assert (tmp_path / "QuarterCar.fmu").is_file()
 
 
+def test_quarter_car_archive_layout_and_reproducibility(quarter_car_fmu_path, tmp_path):
+    """QuarterCar is built like TireRing: the project's native layer (no pythonfmu binary or code), its own renamed
+    package with the adapter, the model and the state format, numpy and scipy as host requirements, and no compile
+    cache (it has no kernels); a second build gives the same bytes."""
+    with zipfile.ZipFile(quarter_car_fmu_path) as zf:
+        names = zf.namelist()
+        runtime = json.loads(zf.read("resources/fmu_runtime.json"))
+        package = runtime["package"]
+        assert re.fullmatch(r"quarter_car_[0-9a-f]{12}", package)
+        assert runtime["model_identifier"] == "QuarterCar" and runtime["slave_module"] == "fmu_slave"
+        assert runtime["guid"] == etree.fromstring(zf.read("modelDescription.xml")).get("guid")
+        assert runtime["requires"] == ["numpy>=1.24", "scipy>=1.10"] and "compile_cache" not in runtime
+        assert "binaries/linux64/QuarterCar.so" in names and "resources/fmu_bootstrap.py" in names
+        assert {n for n in names if n.startswith(f"resources/{package}/")} == {
+            f"resources/{package}/{f}" for f in ("__init__.py", "fmu_slave.py", "fmu_state.py", "quarter_car_model.py")}
+        assert not [n for n in names if "pythonfmu" in n or "numba_cache" in n or n.endswith(".pyc")]
+        assert zf.read("binaries/linux64/QuarterCar.so").count(b"QuarterCar FMU, instance") == 2  # its messages
+        slave = zf.read(f"resources/{package}/fmu_slave.py").decode()
+        assert "from .quarter_car_model import" in slave and "from .fmu_state import" in slave
+    again = build_fmu(tmp_path, "QuarterCar", probe=probe_state_capabilities, quiet=True)
+    assert again.read_bytes() == quarter_car_fmu_path.read_bytes()
+
+
 def test_win64_binary_exports_the_fmi_functions(tire_fmu_path):
     """With the mingw-w64 cross compiler installed, the FMU carries a win64 DLL exporting every fmi2 function."""
     import shutil

@@ -77,6 +77,34 @@ def test_simulate_fmu_raises_on_a_nan_input_and_shows_the_message(tire_fmu_path)
     assert res["elapsed_s"] < HANG_TIMEOUT_S
 
 
+SIMULATE_NAN_QC = """
+import json, sys, time
+import numpy as np
+from fmpy import simulate_fmu
+from fmpy.fmi1 import FMICallException
+t = np.arange(0.0, 0.03, 1e-3)
+signal = np.zeros(t.size, dtype=[("time", float), ("Fz", float)])
+signal["time"], signal["Fz"] = t, np.where(t >= 0.01 - 1e-12, np.nan, 3800.0)
+t0 = time.perf_counter()
+try:
+    simulate_fmu(sys.argv[1], stop_time=0.03, step_size=1e-3, input=signal)
+    outcome = "returned"
+except FMICallException as exc:
+    outcome = f"{type(exc).__name__}: {exc}"
+print("RESULT " + json.dumps({"outcome": outcome, "elapsed_s": time.perf_counter() - t0}))
+"""
+
+
+def test_simulate_fmu_raises_on_a_nan_quarter_car_input_and_exits_cleanly(quarter_car_fmu_path):
+    """QuarterCar has the tire's contract (it runs on the same native layer): pythonfmu's binary returned a
+    truncated result silently here, and the process then aborted at exit ("corrupted double-linked list")."""
+    proc = run_python(SIMULATE_NAN_QC, str(quarter_car_fmu_path))
+    res = result(proc)
+    assert res["outcome"] == "FMICallException: fmi2DoStep failed with status 3 (error).", res
+    assert "[ERROR] doStep at t=0.01 s: input 'Fz' = nan N is not finite" in proc.stdout, proc.stdout
+    assert proc.returncode == 0, proc.stderr[-3000:]                     # no heap corruption at exit
+
+
 # ---- fmpy FMU2Slave: the exception, fmi2Terminated, and fmi2SetFMUstate as the way back --------------------------
 FMU2SLAVE_NAN = """
 import json, shutil, sys

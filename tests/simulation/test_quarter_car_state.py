@@ -43,18 +43,25 @@ SCRIPT = textwrap.dedent("""
         fmu.deSerializeFMUstate(pickle.dumps({"x": 1}))
         print("FOREIGN accepted")
     except Exception as exc:
-        print("FOREIGN refused")
+        print("FOREIGN refused", exc)
+    # the refusal is fmi2Error, the instance is unchanged and goes on where it was
+    before = fmu.getReal([vr["axle_z"]])
+    fmu.setReal([vr["Fz"]], [3825.9])
+    fmu.doStep(t + 0.03, 1e-3)
+    print("AFTER", before != fmu.getReal([vr["axle_z"]]))
     sys.stdout.flush()
     shutil.rmtree(folder, ignore_errors=True)
 """)
 
 
 def test_serialised_state_is_the_project_format_and_restarts_bit_exactly(quarter_car_fmu_path, tmp_path):
-    # in a subprocess: pythonfmu reports the refused bytes as fmi2Fatal, after which the instance is unusable
+    # in a subprocess, as a user's script would run it
     script = tmp_path / "qc_state.py"
     script.write_text(SCRIPT)
     res = subprocess.run([sys.executable, str(script), str(quarter_car_fmu_path)],
                          capture_output=True, text=True)
     line = next((ln for ln in res.stdout.splitlines() if ln.startswith("MAGIC")), res.stdout + res.stderr)
     assert line == "MAGIC True GUID True PICKLE False SAME True", line
-    assert "FOREIGN refused" in res.stdout, res.stdout + res.stderr
+    refused = "FOREIGN refused fmi2DeSerializeFMUstate failed with status 3 (error)."
+    assert refused in res.stdout, res.stdout + res.stderr
+    assert "AFTER True" in res.stdout and res.returncode == 0, res.stdout + res.stderr
