@@ -136,7 +136,7 @@ def _pin_scipy_uarray_statics():
 
     Why: when the interpreter is embedded and finalised from a C++ static destructor at process exit -- as
     pythonfmu does for an FMU loaded by a C master (``~PyState`` runs after the exit-time destructors of the
-    libraries loaded later), e.g. a QuarterCar FMU beside this one -- ``_uarray``'s static ``py_ref`` destructors
+    libraries loaded later), e.g. a pythonfmu FMU beside this one -- ``_uarray``'s static ``py_ref`` destructors
     have already released those objects, without the GIL, and the interpreter's finalisation then frees them a
     second time: heap corruption, a crash after the master's last call (``tests/simulation/test_c_host.py``).
     scipy.fft (which scipy.optimize and scipy.interpolate import) registers them; the numba runtime of the

@@ -8,8 +8,8 @@ import argparse
 def add_subcommands(subparsers) -> None:
     """Add ``build`` to the main CLI's sub-parser group (sets ``func``)."""
     p = subparsers.add_parser("build", help="build dist/TireRing.fmu (and the QuarterCar demo FMU)",
-                              description="Build the FMI 2.0 co-simulation FMUs with pythonfmu and post-process "
-                                          "their modelDescription.xml (units, ranges, ModelStructure, GUID).")
+                              description="Build the FMI 2.0 co-simulation FMUs on the project's FMI layer and "
+                                          "post-process their modelDescription.xml (units, ranges, ModelStructure, GUID).")
     p.add_argument("--out", default="dist", help="output directory (default: dist/)")
     p.add_argument("--model", default="TireRing", choices=["TireRing", "QuarterCar", "all"],
                    help="which FMU to build (default: TireRing)")

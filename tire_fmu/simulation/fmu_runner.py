@@ -42,7 +42,7 @@ class FmuRunner(Runner):
         fmu_path: path of the ``.fmu``.
         instance_name: FMI instance name.
         logging_on: instantiate with ``loggingOn`` (TireRing then forwards every message; without it only
-            fmi2Error/fmi2Fatal ones; pythonfmu FMUs such as QuarterCar forward messages only with it).
+            fmi2Error/fmi2Fatal ones, as QuarterCar on the same layer; pythonfmu FMUs forward messages only with it).
         fmi_call_logger: callable receiving one string per FMI call (fmpy's ``fmiCallLogger``).
         echo: print the FMU's log messages.
     """
