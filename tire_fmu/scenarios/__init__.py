@@ -61,6 +61,8 @@ RUNNERS = {
     "enveloping": "tire_fmu.scenarios.enveloping:run",
     "vertical_transfer": "tire_fmu.scenarios.vertical_transfer:run",
     "cornering": "tire_fmu.scenarios.cornering:run",
+    "camber": "tire_fmu.scenarios.camber:run",
+    "lateral_relaxation": "tire_fmu.scenarios.lateral_relaxation:run",
 }
 
 REPO_SCENARIOS = Path(__file__).resolve().parents[2] / "scenarios"

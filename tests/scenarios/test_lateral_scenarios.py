@@ -1,0 +1,41 @@
+"""Scenarios camber and lateral_relaxation (issue 22) through the FMU, against the field figures."""
+
+import pytest
+from validation_runs import run_cli_fmu, run_python, same_numbers, shortened
+
+
+@pytest.fixture(scope="module")
+def camber(tmp_path_factory):
+    tmp = tmp_path_factory.mktemp("camber")
+    path = shortened("camber", tmp, {"camber_deg = [-6.0, -4.0, -2.0, 0.0, 2.0, 4.0, 6.0]": "camber_deg = [-6.0, 6.0]",
+                                     "hold_s = 0.3": "hold_s = 0.15"})
+    return run_python(path, tmp / "python"), run_cli_fmu(path, tmp / "fmu")
+
+
+def test_camber_keys_fmu_agrees_and_stiffness_in_the_field_range(camber):
+    """C_Fgamma / F_z within 0.5-1.5 /rad (measured 1.35 at 4 kN); camber thrust towards the lean (gamma > 0 leans the
+    top to -y: F_y < 0) and odd in gamma; the brush sees less camber than the rim (the belt rolls back)."""
+    py, fmu = camber
+    same_numbers(py, fmu, ("load_N", "camber_stiffness_N_per_rad", "Fy_N", "Mz_Nm"))
+    assert 0.5 < py["camber_stiffness_N_per_rad"] / py["load_N"] < 1.5
+    lo, hi = py["Fy_N"]
+    assert hi < 0.0 < lo and lo == pytest.approx(-hi, rel=0.05)
+    assert 0.0 < py["camber_contact_rad"][1] < 0.105          # 6 deg = 0.1047 rad at the rim
+
+
+@pytest.fixture(scope="module")
+def relaxation(tmp_path_factory):
+    tmp = tmp_path_factory.mktemp("lateral_relaxation")
+    path = shortened("lateral_relaxation", tmp, {"duration_s = 0.4": "duration_s = 0.3"})
+    return run_python(path, tmp / "python"), run_cli_fmu(path, tmp / "fmu")
+
+
+def test_relaxation_length_in_the_field_range_and_growing_with_load(relaxation):
+    """sigma of the equal-area first-order lag: 0.3-0.7 m at 4 kN (measured 0.47 m), growing with the load, several
+    half contact lengths (the carcass part C_Falpha / C_cy dominates the brush's own lag a)."""
+    py, fmu = relaxation
+    same_numbers(py, fmu, ("loads_N", "relaxation_length_m"))
+    sigma = dict(zip(py["loads_N"], py["relaxation_length_m"]))
+    assert 0.3 < sigma[4000.0] < 0.7
+    assert sigma[2000.0] < sigma[4000.0] < sigma[6000.0]
+    assert all(s > 3 * a for s, a in zip(py["relaxation_length_m"], py["half_contact_length_m"]))
