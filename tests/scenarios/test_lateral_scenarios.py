@@ -39,3 +39,21 @@ def test_relaxation_length_in_the_field_range_and_growing_with_load(relaxation):
     assert 0.3 < sigma[4000.0] < 0.7
     assert sigma[2000.0] < sigma[4000.0] < sigma[6000.0]
     assert all(s > 3 * a for s, a in zip(py["relaxation_length_m"], py["half_contact_length_m"]))
+
+
+@pytest.fixture(scope="module")
+def lateral_stiffness(tmp_path_factory):
+    tmp = tmp_path_factory.mktemp("lateral_stiffness")
+    path = shortened("lateral_stiffness", tmp, {"rest_s = 1.0": "rest_s = 0.3"})
+    return run_python(path, tmp / "python"), run_cli_fmu(path, tmp / "fmu")
+
+
+def test_standing_lateral_stiffness_is_the_closed_form(lateral_stiffness):
+    """-F_y / Delta of the standing tire against the 3D ring's series 1/(1/C_cy + 1/(2a c_py)) with the pressure
+    centre's restoring roll moment (measured 0.3 % above; 1.8 % above without it: the shift stiffens the roll)."""
+    py, fmu = lateral_stiffness
+    same_numbers(py, fmu, ("lateral_stiffness_N_per_m", "closed_form_N_per_m"))
+    k = py["lateral_stiffness_N_per_m"]
+    assert k == pytest.approx(py["closed_form_with_pressure_shift_N_per_m"], rel=0.01)
+    assert py["closed_form_N_per_m"] < k < 1.03 * py["closed_form_N_per_m"]
+    assert py["Fy_N"] < 0.0                      # the rim pushed to +y: the road holds the foot point, F_y < 0

@@ -59,10 +59,11 @@ from ..physics.rigid_ring import P_FXS, P_MU
 from .config import ModelConfig
 from .coupled import CoupledTireModel
 
-#: nodes of the parabolic footprint of the brush (the table route's fallback, module docstring): the midpoint rule
-#: integrates the adhesive F_y (linear in xi) exactly and M_z to O(1/n^2); 16 against 24 nodes: F_y at 2 and 8 deg
-#: within 0.02 %, M_z within 0.1 % (measured at 4 kN, 60 km/h)
-N_FOOTPRINT_NODES = 16
+#: nodes of the parabolic footprint of the brush (the table route's fallback, module docstring).  The node count sets
+#: how much of the trailing edge slides at small slip (the last nodes carry little load): F_y / alpha at 0.25 deg,
+#: 4 kN, 60 km/h is 69338 / 68192 / 67840 / 67912 N/rad at 16 / 24 / 32 / 48 nodes (measured): 32 nodes are within
+#: 0.1 % of 48 there, and F_y within 0.02 % at 2 deg
+N_FOOTPRINT_NODES = 32
 #: largest substep of the layer [s] (module docstring, step 2): F_y at 2 deg and its 63 % rise time agree with
 #: 0.5 ms substeps within 0.01 % and 1 ms (measured at 4 kN, 60 km/h)
 LAYER_STEP = 1e-3
@@ -200,7 +201,7 @@ class OutOfPlaneTireModel:
                    road_height: float = 0.0, drive_torque: float = 0.0, time: float = 0.0,
                    lateral_velocity: float = 0.0, camber: float = 0.0, yaw_rate: float = 0.0,
                    mu_scale: float = 1.0) -> StepOutputs:
-        """:meth:`CoupledTireModel.initialise` (the in-plane static state at mu mu_scale), then the layer's steady
+        """:meth:`CoupledTireModel.initialise` (the in-plane static state with the set's mu), then the layer's steady
         state for the held lateral inputs (zero with none; a steady state that does not exist, beyond the friction
         limit, starts from zero)."""
         vy, cam, r, ms = self._check_layer(lateral_velocity, camber, yaw_rate, mu_scale)

@@ -63,6 +63,7 @@ RUNNERS = {
     "cornering": "tire_fmu.scenarios.cornering:run",
     "camber": "tire_fmu.scenarios.camber:run",
     "lateral_relaxation": "tire_fmu.scenarios.lateral_relaxation:run",
+    "lateral_stiffness": "tire_fmu.scenarios.lateral_stiffness:run",
 }
 
 REPO_SCENARIOS = Path(__file__).resolve().parents[2] / "scenarios"
