@@ -180,7 +180,8 @@ static int ensure_python(void) {
         snprintf(g_py_error, sizeof g_py_error,
                  "the Python runtime was not found in the host process (missing %s) and no libpython could "
                  "be loaded: run the FMU from a Python host, preload the shared libpython of the Python "
-                 "environment that has numpy, scipy and numba, or set TIRE_FMU_LIBPYTHON to its path (build-time "
+                 "environment that has the packages of resources/fmu_runtime.json's \"requires\", or set "
+                 "TIRE_FMU_LIBPYTHON to its path (build-time "
                  "libpython: '%s')", missing, TIRE_FMU_LIBPYTHON);
         unlock();
         return 0;
@@ -256,11 +257,7 @@ static const char *default_category(fmi2Status status) {
 static void emit(Instance *in, fmi2Status status, const char *category, const char *text) {
     /* the error that put the instance in error is the one a refused step repeats (not a later refusal) */
     if (status >= fmi2Error && in->state != S_ERROR) snprintf(in->last_error, sizeof in->last_error, "%s", text);
-    if (!in->cb.logger) {
-        /* FMI 2.0 requires a logger; a master without one still sees why the FMU stopped */
-        if (status >= fmi2Error) fprintf(stderr, "%s: %s\n", in->name ? in->name : TIRE_FMU_MODEL, text);
-        return;
-    }
+    if (!in->cb.logger) return; /* never: fmi2Instantiate refuses a master without a logger */
     int idx = category_index(category);
     if (idx < 0) category = default_category(status), idx = category_index(category);
     int on = status >= fmi2Error ||
@@ -499,7 +496,11 @@ static fmi2Component instantiate_failed(Instance *in) {
 fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2String fmuGUID,
                               fmi2String fmuResourceLocation, const fmi2CallbackFunctions *functions,
                               fmi2Boolean visible, fmi2Boolean loggingOn) {
-    if (!functions || !functions->logger) return NULL; /* FMI 2.0 requires a logger */
+    if (!functions || !functions->logger) { /* FMI 2.0 requires a logger: without one, say so on stderr */
+        fprintf(stderr, TIRE_FMU_MODEL " FMU, instance '%s': fmi2Instantiate returns NULL: no logger callback "
+                "(FMI 2.0 requires fmi2CallbackFunctions.logger)\n", instanceName ? instanceName : "");
+        return NULL;
+    }
     Instance *in = calloc(1, sizeof *in);
     if (!in) return NULL;
     in->name = malloc(strlen(instanceName ? instanceName : "") + 1);
