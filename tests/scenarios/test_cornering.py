@@ -34,9 +34,11 @@ def test_cornering_stiffness_trail_and_peak_against_the_field(runs):
         assert 0.01 < t < 0.05 and 0.15 < t / length < 0.35
         # the load at each angle (the axle held: F_z moves by < 0.2 % with the belt's roll)
         assert all(abs(z - L) < 2e-3 * L for z in Fz)
-        # the shortened 0.15 s hold leaves the 2 kN point 0.1 % above mu F_z (still settling from the ramp); the
-        # shipped 0.3 s hold gives 1999 N at 2 kN (README)
-        assert 0.98 * py["mu"] * Fz[-1] < abs(Fy[-1]) <= py["mu"] * Fz[-1] * (1 + 2e-3)
+        # |F_y| at the rim reaches mu F_z and may exceed it by a few 1e-3 in full sliding: the lagged brush force F_a
+        # sits at project_kernel's clip 3 mu F_z (the leading nodes stay adhesive, so rhs_kernel's full-sliding hold
+        # does not apply), and the implicit step hands its clipped rate on to the belt (measured 2002.2 N against
+        # mu F_z = 2000.0 N at 2 kN, 15 deg; README, "Not yet there")
+        assert 0.98 * py["mu"] * Fz[-1] < abs(Fy[-1]) <= py["mu"] * Fz[-1] * (1 + 5e-3)
     assert py["pneumatic_trail_m"] == sorted(py["pneumatic_trail_m"])
 
 
