@@ -129,7 +129,7 @@ import numpy as np
 from scipy.optimize import root
 
 from ..parameters.out_of_plane import OutOfPlaneParameters
-from ._jit import LAPACK_GESV, LAPACK_INT, inline_kernel, kernel
+from ._jit import LAPACK_GESV, LAPACK_INT, kernel
 from .rigid_ring import C_FZ as _C_FZ, C_K as _C_K, C_LEN as _C_LEN, C_N as _C_N, F_S as _F_S, OMEGA_B as _OMEGA_B
 from .ring_step import (AXLE_VZ as _RS_AXLE_VZ, C as _RS_C, IN_AZ as _RS_IN_AZ, IN_RH as _RS_IN_RH,
                         IN_TIME as _RS_IN_TIME, IN_V as _RS_IN_V, T as _RS_T, Y as _RS_Y)
@@ -216,14 +216,6 @@ def parabolic_footprint(Fz: float, a: float, n: int, K_z: float = 0.0, x_c: floa
 
 
 # ---- footprint brush ---------------------------------------------------------------------------------------
-@inline_kernel
-def _acc(dout, k, dFx, dFy, lever, y_r):
-    """Accumulate one element's derivative column k (dF_x, dF_y) into dout's F_y, F_x and M_z rows."""
-    dout[O_FY, k] += dFy
-    dout[O_FX, k] += dFx
-    dout[O_MZ, k] += lever * dFy - y_r * dFx
-
-
 @kernel
 def footprint_kernel(x, fz, fx0, dxn, x_c, a, sgn, alpha, kappa_s, kappa, y_p, y_off, mu, c_py, c_px, w,
                      out, dout):
@@ -251,6 +243,13 @@ def footprint_kernel(x, fz, fx0, dxn, x_c, a, sgn, alpha, kappa_s, kappa, y_p, y
     ky, kx = 0.5 * c_py * dxn, 0.5 * c_px * dxn              # per row element
     Fz_tot = 0.0
     slide_fz = 0.0
+    # sums of the forces and of their derivative columns (alpha, kappa_s, kappa, y_p) in scalars (no array traffic
+    # per element); written to out and dout at the end
+    Fy_s = Fx_s = Mz_s = Mx_s = Fxp_s = 0.0
+    ya = yk = yq = yp = 0.0                                  # dF_y
+    xa = xk = xq = xp = 0.0                                  # dF_x
+    za = zk = zq = zp = 0.0                                  # dM_z
+    mx_p = 0.0                                               # dM_x / dy_p
     for i in range(x.shape[0]):
         xi = min(max(a + sgn * (x_c - x[i]), 0.0), 2.0 * a)  # distance from the leading edge
         xr = x[i] - x_c
@@ -276,9 +275,13 @@ def footprint_kernel(x, fz, fx0, dxn, x_c, a, sgn, alpha, kappa_s, kappa, y_p, y
             if g <= L or g == 0.0:
                 # adhesion: F = g
                 Fx, Fy = gx, gy
-                _acc(dout, D_ALPHA, 0.0, gy_a, lever, yr)
-                _acc(dout, D_KS, gx_k, gy_k, lever, yr)
-                _acc(dout, D_KAPPA, gx_q, 0.0, lever, yr)
+                ya += gy_a
+                yk += gy_k
+                xk += gx_k
+                xq += gx_q
+                za += lever * gy_a
+                zk += lever * gy_k - yr * gx_k
+                zq -= yr * gx_q
             else:
                 # sliding: F = L g / |g|, dF = (L/|g|)(I - u u^T) dg + u dL
                 slide_fz += fz_r
@@ -286,20 +289,41 @@ def footprint_kernel(x, fz, fx0, dxn, x_c, a, sgn, alpha, kappa_s, kappa, y_p, y
                 ux, uy = gx / g, gy / g
                 Fx, Fy = sc * gx, sc * gy
                 p = uy * gy_a
-                _acc(dout, D_ALPHA, sc * (0.0 - ux * p), sc * (gy_a - uy * p), lever, yr)
+                dx_, dy_ = -sc * ux * p, sc * (gy_a - uy * p)
+                xa += dx_
+                ya += dy_
+                za += lever * dy_ - yr * dx_
                 p = ux * gx_k + uy * gy_k
-                _acc(dout, D_KS, sc * (gx_k - ux * p), sc * (gy_k - uy * p), lever, yr)
+                dx_, dy_ = sc * (gx_k - ux * p), sc * (gy_k - uy * p)
+                xk += dx_
+                yk += dy_
+                zk += lever * dy_ - yr * dx_
                 p = ux * gx_q
-                _acc(dout, D_KAPPA, sc * (gx_q - ux * p), sc * (0.0 - uy * p), lever, yr)
-                _acc(dout, D_YP, ux * L_p, uy * L_p, lever, yr)
-            out[O_FY] += Fy
-            out[O_FX] += Fx
-            out[O_MZ] += lever * Fy - yr * Fx
-            dout[O_MZ, D_YOFF] -= Fx                         # y_r = row + y_off
-            out[O_MX] += y_r * fz_r
-            dout[O_MX, D_YP] += y_r * fz[i] * 0.5 * sr * db
+                dx_, dy_ = sc * (gx_q - ux * p), -sc * uy * p
+                xq += dx_
+                yq += dy_
+                zq += lever * dy_ - yr * dx_
+                dx_, dy_ = ux * L_p, uy * L_p
+                xp += dx_
+                yp += dy_
+                zp += lever * dy_ - yr * dx_
+            Fy_s += Fy
+            Fx_s += Fx
+            Mz_s += lever * Fy - yr * Fx
+            Mx_s += y_r * fz_r
+            mx_p += y_r * fz[i] * 0.5 * sr * db
             # pure longitudinal: the same element with e_y = 0, by the same arithmetic (bit-identical at alpha = 0)
-            out[O_FXP] += gx if abs(gx) <= L else (L / abs(gx)) * gx
+            Fxp_s += gx if abs(gx) <= L else (L / abs(gx)) * gx
+    out[O_FY] = Fy_s
+    out[O_FX] = Fx_s
+    out[O_MZ] = Mz_s
+    out[O_MX] = Mx_s
+    out[O_FXP] = Fxp_s
+    dout[O_FY, D_ALPHA], dout[O_FY, D_KS], dout[O_FY, D_KAPPA], dout[O_FY, D_YP] = ya, yk, yq, yp
+    dout[O_FX, D_ALPHA], dout[O_FX, D_KS], dout[O_FX, D_KAPPA], dout[O_FX, D_YP] = xa, xk, xq, xp
+    dout[O_MZ, D_ALPHA], dout[O_MZ, D_KS], dout[O_MZ, D_KAPPA], dout[O_MZ, D_YP] = za, zk, zq, zp
+    dout[O_MZ, D_YOFF] = -Fx_s                               # y_r = row + y_off: dM_z / dy_off = -sum F_x
+    dout[O_MX, D_YP] = mx_p
     out[O_SLIDE] = slide_fz / Fz_tot if Fz_tot > 0.0 else 0.0
 
 
