@@ -57,3 +57,23 @@ def test_standing_lateral_stiffness_is_the_closed_form(lateral_stiffness):
     assert k == pytest.approx(py["closed_form_with_pressure_shift_N_per_m"], rel=0.01)
     assert py["closed_form_N_per_m"] < k < 1.03 * py["closed_form_N_per_m"]
     assert py["Fy_N"] < 0.0                      # the rim pushed to +y: the road holds the foot point, F_y < 0
+
+
+@pytest.fixture(scope="module")
+def combined(tmp_path_factory):
+    tmp = tmp_path_factory.mktemp("combined_slip")
+    path = shortened("combined_slip", tmp, {"slip_angles_deg = [2.0, 4.0, 8.0]": "slip_angles_deg = [4.0]",
+                                            "slip_ratios = [-0.2, -0.1, -0.05, -0.02, 0.0, 0.02, 0.05, 0.1, 0.2]":
+                                            "slip_ratios = [0.0, 0.05, 0.2]", "hold_s = 0.4": "hold_s = 0.25"})
+    return run_python(path, tmp / "python"), run_cli_fmu(path, tmp / "fmu")
+
+
+def test_combined_slip_shares_one_friction_circle(combined):
+    """At alpha = 4 deg, F_y falls as the slip ratio grows (measured 3208 / 2851 / 1634 N at kappa = 0 / 0.05 / 0.2)
+    while F_x rises, and the resultant stays within 2 % of mu F_z (the in-plane nominal force F_cx and the in-plane
+    brush's own limit mu F_z - sgn(F_s) F_cx sit outside the shared circle: measured max 1.010 over the shipped grid)."""
+    py, fmu = combined
+    same_numbers(py, fmu, ("Fx_N", "Fy_N", "Fz_N", "mu"))
+    Fx, Fy = py["Fx_N"], py["Fy_N"]
+    assert Fy[0] > Fy[1] > Fy[2] > 0.0 and Fx[0] < Fx[1] < Fx[2]
+    assert py["resultant_over_mu_Fz_max"] < 1.02

@@ -64,6 +64,7 @@ RUNNERS = {
     "camber": "tire_fmu.scenarios.camber:run",
     "lateral_relaxation": "tire_fmu.scenarios.lateral_relaxation:run",
     "lateral_stiffness": "tire_fmu.scenarios.lateral_stiffness:run",
+    "combined_slip": "tire_fmu.scenarios.combined_slip:run",
 }
 
 REPO_SCENARIOS = Path(__file__).resolve().parents[2] / "scenarios"
