@@ -129,7 +129,7 @@ import numpy as np
 from scipy.optimize import root
 
 from ..parameters.out_of_plane import OutOfPlaneParameters
-from ._jit import LAPACK_GESV, LAPACK_INT, kernel
+from ._jit import LAPACK_GESV, LAPACK_INT, inline_kernel, kernel
 from .rigid_ring import C_FZ as _C_FZ, C_K as _C_K, C_LEN as _C_LEN, C_N as _C_N, F_S as _F_S, OMEGA_B as _OMEGA_B
 from .ring_step import (AXLE_VZ as _RS_AXLE_VZ, C as _RS_C, IN_AZ as _RS_IN_AZ, IN_RH as _RS_IN_RH,
                         IN_TIME as _RS_IN_TIME, IN_V as _RS_IN_V, T as _RS_T, Y as _RS_Y)
@@ -216,6 +216,25 @@ def parabolic_footprint(Fz: float, a: float, n: int, K_z: float = 0.0, x_c: floa
 
 
 # ---- footprint brush ---------------------------------------------------------------------------------------
+@inline_kernel
+def _element(gx, gy, L, gy_a, gy_k, gx_k, gx_q, L_p):
+    """One row element: its force (F_x, F_y) [N] of the elastic force (gx, gy) capped at the friction limit L [N], the
+    derivative columns (dF_x, dF_y) with respect to alpha, kappa_s, kappa and y_p from the non-zero derivatives of
+    gy (gy_a, gy_k), gx (gx_k, gx_q) and L (L_p), and 1.0 if it slides (else 0.0)."""
+    g = math.hypot(gx, gy)
+    if g <= L or g == 0.0:
+        # adhesion: F = g
+        return gx, gy, 0.0, gy_a, gx_k, gy_k, gx_q, 0.0, 0.0, 0.0, 0.0
+    # sliding: F = L g / |g|, dF = (L/|g|)(I - u u^T) dg + u dL
+    sc = L / g
+    ux, uy = gx / g, gy / g
+    pa = uy * gy_a
+    pk = ux * gx_k + uy * gy_k
+    pq = ux * gx_q
+    return (sc * gx, sc * gy, -sc * ux * pa, sc * (gy_a - uy * pa), sc * (gx_k - ux * pk), sc * (gy_k - uy * pk),
+            sc * (gx_q - ux * pq), -sc * uy * pq, ux * L_p, uy * L_p, 1.0)
+
+
 @kernel
 def footprint_kernel(x, fz, fx0, dxn, x_c, a, sgn, alpha, kappa_s, kappa, y_p, y_off, mu, c_py, c_px, w,
                      out, dout):
@@ -241,15 +260,10 @@ def footprint_kernel(x, fz, fx0, dxn, x_c, a, sgn, alpha, kappa_s, kappa, y_p, y
         b = 1.0 if b > 0.0 else -1.0
         db = 0.0
     ky, kx = 0.5 * c_py * dxn, 0.5 * c_px * dxn              # per row element
-    Fz_tot = 0.0
-    slide_fz = 0.0
-    # sums of the forces and of their derivative columns (alpha, kappa_s, kappa, y_p) in scalars (no array traffic
-    # per element); written to out and dout at the end
-    Fy_s = Fx_s = Mz_s = Mx_s = Fxp_s = 0.0
-    ya = yk = yq = yp = 0.0                                  # dF_y
-    xa = xk = xq = xp = 0.0                                  # dF_x
-    za = zk = zq = zp = 0.0                                  # dM_z
-    mx_p = 0.0                                               # dM_x / dy_p
+    # sums of the loads, the forces and their derivative columns (alpha, kappa_s, kappa, y_p) of dF_y (y.), dF_x (x.),
+    # dM_z (z.), dM_x / dy_p in scalars (no array traffic per element); written to out and dout at the end
+    Fz_tot = slide_fz = Fy_s = Fx_s = Mz_s = Mx_s = Fxp_s = mx_p = 0.0
+    ya = yk = yq = yp = xa = xk = xq = xp = za = zk = zq = zp = 0.0
     for i in range(x.shape[0]):
         xi = min(max(a + sgn * (x_c - x[i]), 0.0), 2.0 * a)  # distance from the leading edge
         xr = x[i] - x_c
@@ -271,42 +285,12 @@ def footprint_kernel(x, fz, fx0, dxn, x_c, a, sgn, alpha, kappa_s, kappa, y_p, y
             gx_k = kx * sgn * y_r * xi
             gx_q = kx * xi
             L_p = mu * fz[i] * 0.5 * sr * db if fz_r > 0.0 else 0.0
-            g = math.hypot(gx, gy)
-            if g <= L or g == 0.0:
-                # adhesion: F = g
-                Fx, Fy = gx, gy
-                ya += gy_a
-                yk += gy_k
-                xk += gx_k
-                xq += gx_q
-                za += lever * gy_a
-                zk += lever * gy_k - yr * gx_k
-                zq -= yr * gx_q
-            else:
-                # sliding: F = L g / |g|, dF = (L/|g|)(I - u u^T) dg + u dL
-                slide_fz += fz_r
-                sc = L / g
-                ux, uy = gx / g, gy / g
-                Fx, Fy = sc * gx, sc * gy
-                p = uy * gy_a
-                dx_, dy_ = -sc * ux * p, sc * (gy_a - uy * p)
-                xa += dx_
-                ya += dy_
-                za += lever * dy_ - yr * dx_
-                p = ux * gx_k + uy * gy_k
-                dx_, dy_ = sc * (gx_k - ux * p), sc * (gy_k - uy * p)
-                xk += dx_
-                yk += dy_
-                zk += lever * dy_ - yr * dx_
-                p = ux * gx_q
-                dx_, dy_ = sc * (gx_q - ux * p), -sc * uy * p
-                xq += dx_
-                yq += dy_
-                zq += lever * dy_ - yr * dx_
-                dx_, dy_ = ux * L_p, uy * L_p
-                xp += dx_
-                yp += dy_
-                zp += lever * dy_ - yr * dx_
+            Fx, Fy, dxa, dya, dxk, dyk, dxq, dyq, dxp, dyp, slide = _element(gx, gy, L, gy_a, gy_k, gx_k, gx_q, L_p)
+            slide_fz += slide * fz_r
+            xa, ya, za = xa + dxa, ya + dya, za + (lever * dya - yr * dxa)
+            xk, yk, zk = xk + dxk, yk + dyk, zk + (lever * dyk - yr * dxk)
+            xq, yq, zq = xq + dxq, yq + dyq, zq + (lever * dyq - yr * dxq)
+            xp, yp, zp = xp + dxp, yp + dyp, zp + (lever * dyp - yr * dxp)
             Fy_s += Fy
             Fx_s += Fx
             Mz_s += lever * Fy - yr * Fx
