@@ -257,7 +257,8 @@ def test_quarter_car_archive_layout_and_reproducibility(quarter_car_fmu_path, tm
         assert {n for n in names if n.startswith(f"resources/{package}/")} == {
             f"resources/{package}/{f}" for f in ("__init__.py", "fmu_slave.py", "fmu_state.py", "quarter_car_model.py")}
         assert not [n for n in names if "pythonfmu" in n or "numba_cache" in n or n.endswith(".pyc")]
-        assert zf.read("binaries/linux64/QuarterCar.so").count(b"QuarterCar FMU, instance") == 2  # its messages
+        binary = zf.read("binaries/linux64/QuarterCar.so")   # its stderr messages carry its own model name
+        assert b"QuarterCar FMU, instance" in binary and b"TireRing FMU, instance" not in binary
         slave = zf.read(f"resources/{package}/fmu_slave.py").decode()
         assert "from .quarter_car_model import" in slave and "from .fmu_state import" in slave
     again = build_fmu(tmp_path, "QuarterCar", probe=probe_state_capabilities, quiet=True)
