@@ -55,6 +55,10 @@ SCENARIOS = (
     ("drum", {}, {"drum_radius": 0.854}, _BASE, 100, 1e-3, None),
     ("single-point contact", {"contact_mode": "single_point"}, {}, _BASE, 100, 1e-3,
      lambda k: {"road_height": 0.002 * math.sin(0.05 * k)}),
+    # reversing (issue 22): the contact solver and flat table at a negative spin, the brush relaxing with |V|,
+    # at a 2 deg slip angle
+    ("reversing", {}, {}, {"axle_z": 0.30, "speed": -8.0}, 100, 1e-3,
+     lambda k: {"lateral_velocity": -8.0 * math.tan(math.radians(2.0))}),
 )
 
 

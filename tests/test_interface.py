@@ -38,7 +38,7 @@ def test_variable_order_and_sets():
 
 def test_check_names_variable_value_and_range():
     assert INPUTS["speed"].check(8.0) == ""
-    assert INPUTS["speed"].check(-1.0) == "'speed' = -1.0 m/s is outside its range [0, 100] m/s"
+    assert INPUTS["speed"].check(-101.0) == "'speed' = -101.0 m/s is outside its range [-100, 100] m/s"
     assert INPUTS["axle_z"].check(math.nan) == "'axle_z' = nan m is not finite"
     assert CONFIG["contact_mode"].check("glue") == "'contact_mode' = 'glue' must be one of flexible, single_point"
 

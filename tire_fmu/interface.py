@@ -114,8 +114,9 @@ INPUTS: dict[str, Variable] = {v.name: v for v in (
           "road moves under the axle at d(axle_x)/dt - speed)"),
     _real("axle_z", "input", "m", 0.31, -_M["axle_z"], _M["axle_z"],
           "Height of the wheel centre above the road reference plane [m] (on a drum: above the drum top)"),
-    _real("speed", "input", "m/s", 8.33, 0.0, _M["speed"],
-          "Axle speed over the road surface [m/s] (drum surface speed on a rig), >= 0"),
+    _real("speed", "input", "m/s", 8.33, -_M["speed"], _M["speed"],
+          "Axle speed over the road surface [m/s] (drum surface speed on a rig), forward positive: < 0 reverses "
+          "(not with road_height_mode='preview'), 0 is standstill (static forces: the tread holds as a spring)"),
     _real("drive_torque", "input", "N.m", 0.0, -_M["drive_torque"], _M["drive_torque"],
           "Torque on the rim about +y [N.m], > 0 drives forward; 0 = free rolling"),
     # out-of-plane inputs (issue 22), appended after today's; their value references follow every variable of
@@ -167,11 +168,11 @@ OUTPUTS: dict[str, Variable] = {v.name: v for v in (
           "Aligning moment of the tire on the rim about +z [N.m] (C-axis = W-axis z to first order): "
           "Mz = -t Fy with the pneumatic trail t > 0, i.e. < 0 for a positive slip angle below the limit"),
     _real("slip_angle", "output", "rad", None, None, None,
-          "Kinematic slip angle of the wheel centre alpha = -atan(lateral_velocity/abs(speed)) [rad] (ISO 8855); 0 at "
-          "standstill"),
+          "Kinematic slip angle of the wheel centre alpha = -atan(lateral_velocity/max(abs(speed), 1 m/s)) [rad] "
+          "(ISO 8855; the 1 m/s floor is MF 6.1's VXLOW practice, so standstill gives a finite slip)"),
     _real("slip_ratio", "output", "1", None, None, None,
-          "Practical longitudinal slip kappa = (R_e omega - speed)/abs(speed) [1] with R_e = R (rim spin omega), "
-          "> 0 driving; 0 at standstill"),
+          "Practical longitudinal slip kappa = (R_e omega - speed)/max(abs(speed), 1 m/s) [1] with R_e = R (rim spin "
+          "omega), the sign of the slip force: > 0 driving forward or braking in reverse"),
     _real("camber_contact", "output", "rad", None, None, None,
           "Camber the brush sees [rad]: the input camber plus the belt's roll relative to the rim (about +x)"),
 )}

@@ -198,7 +198,7 @@ def test_cleat_peaks_set_has_the_thesis_peaks_with_the_axle_held(params, params_
         assert (R0 - b) == pytest.approx(R0 - a, rel=1e-6)
 
 
-@pytest.mark.parametrize("name,value", [("road_height", math.nan), ("axle_z", math.inf), ("speed", -1.0),
+@pytest.mark.parametrize("name,value", [("road_height", math.nan), ("axle_z", math.inf), ("speed", -101.0),
                                         ("axle_x", math.nan), ("drive_torque", math.inf)])
 def test_bad_inputs_raise_and_keep_state(params, name, value):
     m = CoupledTireModel(params)

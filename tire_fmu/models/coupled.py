@@ -16,9 +16,12 @@ Inputs and their meaning:
                        over travelled distance so that the footprint later sees that profile.
     axle_x       [m]   longitudinal position of the axle in the lab frame (0 on a drum rig).
     axle_z       [m]   height of the axle above the road reference plane (drum rig: above the drum top).
-    speed        [m/s] axle speed over the road surface (drum: surface speed), >= 0.  The road surface
-                       moves in the lab frame at d(axle_x)/dt - speed, so the road coordinate under the
-                       axle advances by the integral of ``speed``.
+    speed        [m/s] axle speed over the road surface (drum: surface speed), signed: < 0 reverses (the
+                       flexible ring is solved at the signed spin V / R_e, its damping asymmetry mirrors; the
+                       brush relaxes with |V|), 0 is standstill (the brush is the tread spring, no division
+                       by V).  The road surface moves in the lab frame at d(axle_x)/dt - speed, so the road
+                       coordinate under the axle advances by the integral of ``speed`` (backwards when < 0).
+                       Not < 0 in preview mode (the road is buffered ahead in the forward direction).
     drive_torque [N.m] torque on the rim about +y (> 0 drives forward); 0 = free rolling.
 Inputs are held over each communication step (FMI semantics: the values set before ``step`` apply on
 [t, t + dt]); axle positions are extrapolated with the slope of the last two inputs so that a moving axle
@@ -199,10 +202,14 @@ class CoupledTireModel:
             if abs(f) > MAX_ABS_INPUT[name]:
                 raise ModelInputError(name, v, f"magnitude must not exceed {MAX_ABS_INPUT[name]:g}")
             out[name] = f
-        if out["speed"] < 0:
-            raise ModelInputError("speed", speed, "must be >= 0 (reverse rolling is outside the model: the "
-                                  "steady-state contact is solved for forward rotation)")
         return out
+
+    def _check_direction(self, speed) -> None:
+        """Reversing (speed < 0) is refused in preview mode: the preview road is buffered ahead of the axle in the
+        forward direction, so a tire rolling backwards would run onto road it never saw."""
+        if speed < 0.0 and self.config.road_height_mode == "preview":
+            raise ModelInputError("speed", speed, "must be >= 0 with road_height_mode = 'preview' (the road is "
+                                  "buffered preview_distance ahead of the axle in the forward direction)")
 
     def _check_penetration(self, R_l_axle: float, variable: str, value) -> None:
         # compression of the whole tire at the axle, beyond which the ring model is meaningless
@@ -252,7 +259,7 @@ class CoupledTireModel:
         Args:
             axle_x: axle longitudinal position [m].
             axle_z: axle height above the road reference [m]; default: the free radius (no load).
-            speed: rolling speed [m/s], >= 0.
+            speed: rolling speed [m/s], signed (< 0 reversing; not in preview mode).
             road_height: road-height input [m] (see module docstring).
             drive_torque: torque on the rim [N.m].
             time: start time [s].
@@ -264,6 +271,7 @@ class CoupledTireModel:
         if axle_z is None:
             axle_z = p.R + p.h0
         v = self._check_inputs(road_height, axle_x, axle_z, speed, drive_torque)
+        self._check_direction(v["speed"])
         lift = self._lift(v["road_height"])
         self._check_penetration(v["axle_z"] - lift, "axle_z", axle_z)
         t = float(time)
@@ -384,10 +392,12 @@ class CoupledTireModel:
             if not (type(road_height) is float and -_M["road_height"] <= road_height <= _M["road_height"]
                     and type(axle_x) is float and -_M["axle_x"] <= axle_x <= _M["axle_x"]
                     and type(axle_z) is float and -_M["axle_z"] <= axle_z <= _M["axle_z"]
-                    and type(speed) is float and 0.0 <= speed <= _M["speed"]
+                    and type(speed) is float and -_M["speed"] <= speed <= _M["speed"]
                     and type(drive_torque) is float and -_M["drive_torque"] <= drive_torque <= _M["drive_torque"]):
                 v = self._check_inputs(road_height, axle_x, axle_z, speed, drive_torque)
                 road_height, axle_x, axle_z, speed, drive_torque = (v[name] for name in _INPUT_NAMES)
+        if speed < 0.0:
+            self._check_direction(speed)
         w, st = self._w, self._st
         w[rs.W_NEW:rs.W_DT + 1] = (road_height, axle_x, axle_z, speed, drive_torque, dt)
         route = self.road_contact.route_for(speed)

@@ -12,7 +12,7 @@ the masters do with a status (``fmu_build/README.md``, "Masters"): fmpy's ``simu
 on fmi2Discard while fmi2Terminated is false, libcosim stops on a failed step, ecospy ignores statuses.  A bad
 input is the master's error, and no retry of the same step can succeed, so no step is ever discarded:
 
-- a bad input (NaN, inf, out of range, negative speed, deep penetration), a communication step outside
+- a bad input (NaN, inf, out of range, reversing in preview mode, deep penetration), a communication step outside
   [1e-6, 1] s, or a ``current_time`` that is not where the last step ended (:data:`TIME_TOLERANCE`):
   :meth:`do_step` returns ERROR with a message naming the variable and the value; the model state is
   unchanged (the model rejects the input before advancing, or rolls itself back) and the outputs keep their

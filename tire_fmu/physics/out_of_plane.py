@@ -525,6 +525,14 @@ L_KTX, L_RE, L_UNIFORM, L_H, L_DT, L_VY, L_CAM, L_YAW, L_CODE, L_SCALE, L_BAD = 
 N_LAY = 11
 #: the layer's outputs after the in-plane ones in the output vector (:func:`layer_kernel`)
 N_LAYER_OUT = 6
+#: the low-speed floor [m/s] of the reported slips' denominator: alpha = -atan(V_y / max(|V|, V_LOW)) and
+#: kappa = (R_e omega - V) / max(|V|, V_LOW).  The practice of MF 6.1's VXLOW (the MF-Tyre property file's [MODEL]
+#: VXLOW, typically 1 m/s; Pacejka, Tire and Vehicle Dynamics, 3rd ed., Sec. 4.3.2's slips over |V_cx|): below it
+#: the slip definitions use a regularised |V|, so that standstill and creeping give finite slips.  Only these two
+#: outputs divide by the speed: the brushes' forces are lagged deflection states whose relaxation rate is |V| / a
+#: (no division by V; at V = 0 the tread is a spring), so no force depends on V_LOW.  At |V| >= V_LOW bit for bit
+#: the slips over |V|.
+V_LOW = 1.0
 
 
 @kernel
@@ -581,12 +589,12 @@ def layer_kernel(st, out_in, y, u, x, fz, fx0, pv, fo, lay, work, out):
     for k in range(no):
         work[k] = out_in[k]
     Fy, Mx, Mz = rim_loads_kernel(y, u, pv)
-    aV = abs(V)
+    aV = max(abs(V), V_LOW)                              # the regularised |V| of the slips (V_LOW, MF's VXLOW)
     work[no] = Fy
     work[no + 1] = Mx
     work[no + 2] = Mz
-    work[no + 3] = -math.atan(lay[L_VY] / aV) if aV > 0.0 else 0.0                 # ISO 8855 alpha
-    work[no + 4] = (lay[L_RE] * out_in[4] - V) / aV if aV > 0.0 else 0.0          # practical slip, rim spin
+    work[no + 3] = -math.atan(lay[L_VY] / aV)                                       # ISO 8855 alpha
+    work[no + 4] = (lay[L_RE] * out_in[4] - V) / aV                                # practical slip, rim spin
     work[no + 5] = lay[L_CAM] + y[GAM_B]
     lay[L_BAD] = 0.0
     for k in range(no, no + N_LAYER_OUT):

@@ -257,7 +257,8 @@ class RigidRing:
         """(F_s [N], omega [rad/s]): the linear brush force and the spin that transmit F_x [N] in steady rolling.
 
         The slip force F_x - F_cx (F_cx = F_cxn in steady state) is the brush force of F_s = C_x kappa, so
-        F_s is its inverse and the steady slip velocity V_sx = -F_s V / (C_tx sigma_t) = -kappa V.
+        F_s is its inverse and the steady slip velocity V_sx = -F_s |V| / (C_tx sigma_t) = -kappa |V| (any sign of V;
+        at V = 0 no slip: the standing tread carries F_s as a spring).
 
         Without contact there is no tread force: F_s = 0 and the spin is V / R_e, whatever the torque (as
         before the friction limit; the torque spins the wheel up once stepping starts).
@@ -280,10 +281,10 @@ class RigidRing:
                     "the wheel spins up or locks, there is no steady rolling state") from None
         sigma = 0.5 * c.length
         C_tx = self.k_tx * c.length
-        if V > 0 and C_tx > 0:
-            V_sx = -F_s * V / (C_tx * sigma)           # steady slip of the brush, dF_s/dt = 0
+        if V != 0 and C_tx > 0:
+            V_sx = -F_s * abs(V) / (C_tx * sigma)      # steady slip of the brush, dF_s/dt = 0 (kappa = -V_sx / |V|)
         else:
-            V_sx = 0.0
+            V_sx = 0.0                                 # standstill: the tread holds F_s as a spring, no slip
         return F_s, (V - V_sx) / self.R_e
 
     def _static_dz(self, contact_at, dx: float, w: float, dz_min: float, guess: float | None = None) -> float:
@@ -404,7 +405,9 @@ def ring_rhs_kernel(y, vxa, vza, V, T, c, pv, f, J):
     Fz, Fxn, My, length, K, n = c[C_FZ], c[C_FXN], c[C_MY], c[C_LEN], c[C_K], c[C_N]
     a = 0.5 * length
     C_tx = k_tx * length                         # Eq. (3.108): C_tx = k_tx 2a
-    rate = V / a if a > 0 else 0.0               # |V| / sigma_t, sigma_t = C_x / C_tx = a (3.106)
+    # |V| / sigma_t, sigma_t = C_x / C_tx = a (3.106); |V|: reversing relaxes as forward rolling does, and at
+    # standstill the brush is the tread spring C_tx (no division by V: README, low-speed treatment)
+    rate = abs(V) / a if a > 0 else 0.0
     Fx_c, dF_cx, dF_s, dFz, sliding = combined_tread_force_kernel(pv, Fcx, Fs, Fz, n)
     f[0] = vx - vxa
     f[1] = vz - vza

@@ -14,6 +14,7 @@ The contact solver asks for ``road.height(s_axle, x_offsets)``: the height of th
 
 from __future__ import annotations
 
+import csv
 import functools
 import math
 from dataclasses import dataclass
@@ -52,7 +53,14 @@ def _check_finite(name: str, value: float) -> float:
 
 
 class Profile:
-    """Obstacle profile z(s) along the road coordinate; subclasses implement :meth:`height`."""
+    """Obstacle profile z(s) along the road coordinate; subclasses implement :meth:`height`.
+
+    Attributes:
+        cross_slope: dz/dy [1] of the world road across it (y to the left): the road at lateral position y is the
+            profile plus cross_slope * y (``cross_slope=`` in a profile spec; 0: constant across y).
+    """
+
+    cross_slope = 0.0
 
     def height(self, s: np.ndarray) -> np.ndarray:  # pragma: no cover - interface
         raise NotImplementedError
@@ -658,7 +666,8 @@ def profile_from_spec(spec: dict | str | None) -> Profile:
     Accepted forms: ``None``/``""``/``"flat"``; a dict with ``type`` in {flat, rectangular_cleat,
     trapezoidal_cleat, half_round_cleat, step, pothole, random, csv} and the type's fields (SI units:
     ``height``, ``width``, ``position``, ``top_width``, ``ramp_length``, ``radius``, ``centre``, ``depth``,
-    ``length``, ``path``; for ``random`` (:class:`RandomProfile`): ``rms`` and ``seed``, optionally
+    ``length``, ``path``; ``grid`` (:class:`GridProfile`, :func:`read_grid_csv`) takes ``path``; every type takes
+    ``cross_slope`` [1], dz/dy of the world road, |cross_slope| <= 0.5; for ``random`` (:class:`RandomProfile`): ``rms`` and ``seed``, optionally
     ``wavelength_min``, ``wavelength_max``, ``length``, ``spacing``); a string
     ``"rectangular_cleat:height=0.01,width=0.02,position=1.0"`` or ``"random:rms=0.004,seed=1"``; or a
     path to a CSV file (s, z).
@@ -674,6 +683,9 @@ def profile_from_spec(spec: dict | str | None) -> Profile:
                 key, eq, val = item.partition("=")
                 if not eq:
                     raise RoadError(f"road spec {spec!r}: field {item!r} is not key=value")
+                if key.strip() == "path":
+                    fields["path"] = val.strip()
+                    continue
                 try:
                     fields[key.strip()] = float(val)
                 except ValueError:
@@ -685,6 +697,13 @@ def profile_from_spec(spec: dict | str | None) -> Profile:
     if not isinstance(spec, dict):
         raise RoadError(f"road spec must be a table or a string, got {spec!r}")
     spec = dict(spec)
+    if "cross_slope" in spec:
+        slope = _check_finite("cross_slope", spec.pop("cross_slope"))
+        if abs(slope) > 0.5:
+            raise RoadError(f"road parameter 'cross_slope' = {slope!r} must be within [-0.5, 0.5] (dz/dy [1])")
+        profile = profile_from_spec(spec)
+        profile.cross_slope = slope
+        return profile
     kind = spec.pop("type", None)
     builders = {
         "flat": (FlatProfile, []),
@@ -704,10 +723,162 @@ def profile_from_spec(spec: dict | str | None) -> Profile:
         if set(spec) != {"path"}:
             raise RoadError(f"road type 'csv' takes exactly 'path', got {sorted(spec)}")
         return TabulatedProfile.from_csv(spec["path"])
+    if kind == "grid":
+        if set(spec) != {"path"}:
+            raise RoadError(f"road type 'grid' takes exactly 'path' (and 'cross_slope'), got {sorted(spec)}")
+        return GridProfile.from_csv(spec["path"])
     if kind not in builders:
-        raise RoadError(f"unknown road type {kind!r}; known: {sorted(builders) + ['csv', 'random']}")
+        raise RoadError(f"unknown road type {kind!r}; known: {sorted(builders) + ['csv', 'grid', 'random']}")
     cls, fields = builders[kind]
     if set(spec) != set(fields):
         raise RoadError(f"road type {kind!r} needs fields {fields}, got {sorted(spec)}")
     args = [spec[f] for f in fields]
     return cls(*args)
+
+
+# ---- the world road's lateral variation (issue 22 "One world road") -------------------------------------------
+@kernel
+def grid_cell(v, grid):
+    """(j, t): the cell j of ``grid`` (strictly increasing, len >= 2) holding v and the fraction t in [0, 1] of the
+    way across it; held constant beyond the ends (t = 0 at the first point, t = 1 at the last)."""
+    n = len(grid)
+    if v <= grid[0]:
+        return 0, 0.0
+    if v >= grid[n - 1]:
+        return n - 2, 1.0
+    j = np.searchsorted(grid, v, side="right") - 1
+    return j, (v - grid[j]) / (grid[j + 1] - grid[j])
+
+
+@kernel
+def grid_section(xs, ys, Z, y, out):
+    """The section z_i(y) [m] of the grid road Z[i, j] at the lateral position y [m] into ``out`` (len(xs)).
+
+    Bilinear interpolation at a fixed y is linear interpolation along x of this section, so the contact samples
+    the grid road at y as the tabulated profile (xs, section) with the compiled tabulated route.
+    """
+    j, t = grid_cell(y, ys)
+    for i in range(len(xs)):
+        out[i] = (1.0 - t) * Z[i, j] + t * Z[i, j + 1]
+
+
+@kernel
+def grid_height_slope(x, y, xs, ys, Z):
+    """(z [m], dz/dy [1]) of the grid road at the world point (x, y) [m]: bilinear interpolation (held constant
+    beyond the grid's ends, where dz/dy is 0 across y)."""
+    i, u = grid_cell(x, xs)
+    j, t = grid_cell(y, ys)
+    z0 = (1.0 - u) * Z[i, j] + u * Z[i + 1, j]
+    z1 = (1.0 - u) * Z[i, j + 1] + u * Z[i + 1, j + 1]
+    inside = ys[0] < y < ys[len(ys) - 1]
+    slope = (z1 - z0) / (ys[j + 1] - ys[j]) if inside else 0.0
+    return (1.0 - t) * z0 + t * z1, slope
+
+
+def _grid_axis(values, path, what: str, row: int, first_col: int) -> np.ndarray:
+    """A grid axis [m] (strictly increasing, >= 2 values); errors name the file, row and column."""
+    axis = np.asarray(values, dtype=float)
+    if len(axis) < 2:
+        raise RoadError(f"{path}: the grid road needs at least 2 {what} values, got {len(axis)}")
+    bad = np.flatnonzero(np.diff(axis) <= 0)
+    if len(bad):
+        k = int(bad[0]) + 1
+        r, c = (row, first_col + k) if what == "y" else (first_col + k, 1)
+        raise RoadError(f"{path}: row {r}, column {c}: {what} = {float(axis[k])!r} m must be greater than the "
+                        f"previous {what} = {float(axis[k - 1])!r} m ({what} strictly increasing)")
+    return axis
+
+
+def read_grid_csv(path: str | Path) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Read a grid road z(x, y) from CSV: (x [m], y [m], Z [m] of shape (len(x), len(y))).
+
+    Format: the first (non-comment) row is a corner cell (any text, e.g. ``x\\y``) followed by the lateral
+    positions y [m]; every further row is a road coordinate x [m] followed by the heights z [m] at each y.  x and
+    y strictly increasing, at least 2 of each; ``#`` lines are comments.  Errors name the file, row and column
+    (1-based, as a spreadsheet shows them).
+    """
+    path = Path(path)
+    if not path.is_file():
+        raise RoadError(f"grid road file {str(path)!r} does not exist")
+    rows = []
+    with path.open(newline="") as fh:
+        for i, row in enumerate(csv.reader(fh)):
+            if row and not row[0].strip().startswith("#") and any(c.strip() for c in row):
+                rows.append((i + 1, row))
+    if len(rows) < 3:
+        raise RoadError(f"{path}: a grid road needs a header row of y values and at least 2 rows of x, z values")
+
+    def number(r, c, text, what):
+        try:
+            v = float(text)
+        except ValueError:
+            raise RoadError(f"{path}: row {r}, column {c}: {what} {text.strip()!r} is not a number") from None
+        if not math.isfinite(v):
+            raise RoadError(f"{path}: row {r}, column {c}: {what} = {v!r} is not finite")
+        return v
+    head_row, head = rows[0]
+    ys = _grid_axis([number(head_row, c + 2, t, "y") for c, t in enumerate(head[1:])], path, "y", head_row, 2)
+    xs, Z = [], []
+    for r, row in rows[1:]:
+        if len(row) != len(ys) + 1:
+            raise RoadError(f"{path}: row {r} has {len(row)} columns, expected {len(ys) + 1} (x and one z per y "
+                            f"of the header row {head_row})")
+        xs.append(number(r, 1, row[0], "x"))
+        Z.append([number(r, c + 2, t, "z") for c, t in enumerate(row[1:])])
+    xs = np.asarray(xs)
+    bad = np.flatnonzero(np.diff(xs) <= 0)
+    if len(bad):
+        r = rows[int(bad[0]) + 2][0]
+        raise RoadError(f"{path}: row {r}, column 1: x = {float(xs[bad[0] + 1])!r} m must be greater than the "
+                        f"previous x = {float(xs[bad[0]])!r} m (x strictly increasing)")
+    return xs, ys, np.ascontiguousarray(Z, dtype=float)
+
+
+class GridProfile(TabulatedProfile):
+    """A grid road z(x, y) [m] (bilinear, held constant beyond the grid): seen at one lateral position y as the
+    tabulated profile (x, z(x, y)) -- its section, which :meth:`set_lateral_position` recomputes in place (the
+    compiled route's arrays stay the same objects).
+
+    Args:
+        xs: road coordinates x [m], strictly increasing, (nx,) >= 2; ys: lateral positions y [m], (ny,) >= 2.
+        Z: heights [m], (nx, ny).
+    """
+
+    def __init__(self, xs, ys, Z, label: str = "grid road"):
+        self.xs = np.ascontiguousarray(xs, dtype=float)
+        self.ys = np.ascontiguousarray(ys, dtype=float)
+        self.Z = np.ascontiguousarray(Z, dtype=float)
+        if self.Z.shape != (len(self.xs), len(self.ys)):
+            raise RoadError(f"{label}: Z has shape {self.Z.shape}, expected ({len(self.xs)}, {len(self.ys)})")
+        super().__init__(self.xs, np.zeros(len(self.xs)), label)
+        self.y = math.nan
+        self.set_lateral_position(0.0)
+        self._max = float(max(self.Z.max(), 0.0))           # a bound over every y
+
+    @classmethod
+    def from_csv(cls, path: str | Path) -> "GridProfile":
+        xs, ys, Z = read_grid_csv(path)
+        return cls(xs, ys, Z, label=str(path))
+
+    def set_lateral_position(self, y: float) -> None:
+        """See the road at the lateral position y [m] (the section z(x, y), in place)."""
+        if y != self.y:
+            grid_section(self.xs, self.ys, self.Z, float(y), self.z)
+            self.y = float(y)
+
+    def height_slope(self, x: float, y: float) -> tuple[float, float]:
+        """(z [m], dz/dy [1]) at the world point (x, y) [m]."""
+        return grid_height_slope(float(x), float(y), self.xs, self.ys, self.Z)
+
+
+def varies_across(profile: Profile) -> bool:
+    """True if the road of ``profile`` changes with the lateral position y (a cross slope or a grid road)."""
+    return getattr(profile, "cross_slope", 0.0) != 0.0 or isinstance(profile, GridProfile)
+
+
+def cross_slope_at(profile: Profile, x: float, y: float) -> float:
+    """The road's cross slope dz/dy [1] at the world point (x, y) [m] (0 on a road constant across y)."""
+    slope = getattr(profile, "cross_slope", 0.0)
+    if isinstance(profile, GridProfile):
+        slope += profile.height_slope(x, y)[1]
+    return float(slope)

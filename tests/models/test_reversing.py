@@ -1,0 +1,99 @@
+"""Reversing and standstill (issue 22): speed < 0 rolls backwards as the mirror of speed > 0 on a flat road, and
+speed = 0 gives the static forces (the tread holds as a spring, no division by the speed)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from tire_fmu.interface import ModelInputError
+from tire_fmu.models.config import ModelConfig
+from tire_fmu.models.out_of_plane import OutOfPlaneTireModel
+from tire_fmu.parameters import load_parameter_set
+from tire_fmu.physics.out_of_plane import V_LOW
+
+V = 10.0
+Z = 0.3123          # ~4 kN on the default set
+ALPHA = math.radians(2.0)
+
+
+@pytest.fixture(scope="module")
+def params():
+    return load_parameter_set()
+
+
+def _settle(params, speed, torque=0.0, vy=0.0, n=300):
+    m = OutOfPlaneTireModel(params, ModelConfig())
+    m.initialise(axle_z=Z, speed=speed, drive_torque=torque, lateral_velocity=vy)
+    for _ in range(n):
+        o = m.step(1e-3, 0.0, 0.0, Z, speed, torque, vy)
+    return o
+
+
+@pytest.fixture(scope="module")
+def pairs(params):
+    """(forward, reversing) outputs: free rolling, driving (+-40 N.m: the same wheel torque about the travel), and
+    free rolling at the same kinematic slip angle 2 deg (V_y = -|V| tan 2 deg)."""
+    vy = -V * math.tan(ALPHA)
+    return {"free": (_settle(params, V), _settle(params, -V)),
+            "drive": (_settle(params, V, 40.0), _settle(params, -V, -40.0)),
+            "alpha": (_settle(params, V, vy=vy), _settle(params, -V, vy=vy))}
+
+
+def test_reversing_mirrors_longitudinal(pairs):
+    fwd, rev = pairs["free"]
+    # rolling resistance opposes the travel: Fx < 0 forward, > 0 reversing, the same magnitude
+    assert fwd.Fx < 0.0 < rev.Fx
+    assert rev.Fx == pytest.approx(-fwd.Fx, rel=1e-9)
+    assert rev.omega == pytest.approx(-fwd.omega, rel=1e-12)
+    assert rev.Fz == pytest.approx(fwd.Fz, rel=1e-12)
+    assert rev.slip_ratio == pytest.approx(-fwd.slip_ratio, rel=1e-9)
+    fwd, rev = pairs["drive"]
+    assert fwd.Fx > 0.0 > rev.Fx
+    assert rev.Fx == pytest.approx(-fwd.Fx, rel=1e-9)
+    assert rev.My == pytest.approx(-fwd.My, rel=1e-9)
+
+
+def test_reversing_lateral_at_the_same_slip_angle(pairs):
+    fwd, rev = pairs["alpha"]
+    assert fwd.slip_angle == pytest.approx(ALPHA, rel=1e-12) and rev.slip_angle == pytest.approx(ALPHA, rel=1e-12)
+    # the same kinematic slip angle gives the same side force and overturning moment (mirror about the y-z
+    # plane); the aligning moment flips: the pneumatic trail lies behind the contact centre in the direction
+    # of travel, which reverses
+    assert fwd.Fy > 1000.0
+    assert rev.Fy == pytest.approx(fwd.Fy, rel=1e-6)
+    assert rev.Mx == pytest.approx(fwd.Mx, rel=1e-6)
+    assert fwd.Mz < 0.0 < rev.Mz
+    assert rev.Mz == pytest.approx(-fwd.Mz, rel=1e-6)
+
+
+def test_standstill_with_drive_torque_is_static(params):
+    o = _settle(params, 0.0, 200.0, n=200)
+    values = np.array(list(o.as_dict().values()), dtype=float)
+    assert np.all(np.isfinite(values))
+    R = params.R
+    # the standing tire holds the torque through its tread (a spring at V = 0): Fx R_e = T, below mu Fz
+    assert o.Fx == pytest.approx(200.0 / R, rel=1e-6)
+    assert 0.0 < o.Fx <= params.mu * o.Fz
+    assert o.omega == pytest.approx(0.0, abs=1e-9)
+    assert o.slip_ratio == pytest.approx(0.0, abs=1e-9)
+
+
+def test_standstill_slips_use_the_low_speed_floor(params):
+    # V_LOW (MF 6.1's VXLOW): a side velocity at standstill gives a finite slip angle -atan(V_y / V_LOW)
+    o = _settle(params, 0.0, vy=-0.1, n=50)
+    assert o.slip_angle == pytest.approx(math.atan(0.1 / V_LOW), rel=1e-12)
+    assert math.isfinite(o.Fy) and abs(o.Fy) <= params.mu * o.Fz
+
+
+def test_reversing_refused_in_preview_mode(params):
+    m = OutOfPlaneTireModel(params, ModelConfig(road_height_mode="preview", preview_distance=1.0))
+    with pytest.raises(ModelInputError) as exc:
+        m.initialise(axle_z=Z, speed=-1.0)
+    assert exc.value.variable == "speed" and "preview" in str(exc.value)
+    m.initialise(axle_z=Z, speed=1.0)
+    with pytest.raises(ModelInputError) as exc:
+        m.step(1e-3, 0.0, 0.0, Z, -1.0)
+    assert exc.value.variable == "speed"
