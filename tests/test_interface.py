@@ -66,6 +66,8 @@ def test_inputs_and_outputs_are_the_documented_si_contract():
         "Fy": ("output", "N", None, None), "Mx": ("output", "N.m", None, None), "Mz": ("output", "N.m", None, None),
         "slip_angle": ("output", "rad", None, None), "slip_ratio": ("output", "1", None, None),
         "camber_contact": ("output", "rad", None, None),
+        # the world road (issue 22)
+        "axle_y": ("input", "m", -1e7, 1e7), "road_cross_slope": ("output", "1", None, None),
     }
     got = {v.name: (v.causality, v.unit, v.minimum, v.maximum) for v in (*INPUTS.values(), *OUTPUTS.values())}
     assert got == contract

@@ -101,7 +101,7 @@ def _real(name, causality, unit, start, lo, hi, description):
 
 #: Magnitude limits of the inputs the model accepts (beyond them the ring model is meaningless).
 MAX_ABS_INPUT = {"road_height": 10.0, "axle_x": 1e7, "axle_z": 10.0, "speed": 100.0, "drive_torque": 1e5,
-                 "lateral_velocity": 100.0, "camber": 0.5, "yaw_rate": 100.0}
+                 "lateral_velocity": 100.0, "camber": 0.5, "yaw_rate": 100.0, "axle_y": 1e7}
 _M = MAX_ABS_INPUT
 
 INPUTS: dict[str, Variable] = {v.name: v for v in (
@@ -110,8 +110,10 @@ INPUTS: dict[str, Variable] = {v.name: v for v in (
           "under the footprint; with 'preview' it is the elevation at preview_distance ahead of the axle, buffered "
           "over travelled distance"),
     _real("axle_x", "input", "m", 0.0, -_M["axle_x"], _M["axle_x"],
-          "Longitudinal position of the wheel centre in the lab frame [m], forward positive (0 on a drum rig; the "
-          "road moves under the axle at d(axle_x)/dt - speed)"),
+          "World longitudinal position of the wheel centre [m], forward positive: on the flat base its value at "
+          "initialisation is the road coordinate under the axle, which then advances with speed (the road moves "
+          "under the axle at d(axle_x)/dt - speed; a vehicle master with speed = d(axle_x)/dt keeps it under the "
+          "wheel centre); 0 on a drum rig, whose road coordinate starts at 0"),
     _real("axle_z", "input", "m", 0.31, -_M["axle_z"], _M["axle_z"],
           "Height of the wheel centre above the road reference plane [m] (on a drum: above the drum top)"),
     _real("speed", "input", "m/s", 8.33, -_M["speed"], _M["speed"],
@@ -135,6 +137,11 @@ INPUTS: dict[str, Variable] = {v.name: v for v in (
     _real("mu_scale", "input", "1", 1.0, 0.05, 5.0,
           "Scale on the friction coefficient mu of the parameter set [1] (wet or split-mu patches): the friction "
           "limit of both the longitudinal and the lateral brush is mu_scale mu F_z; 1 = the set's mu"),
+    # the world road (issue 22 "One world road"), appended after every variable above
+    _real("axle_y", "input", "m", 0.0, -_M["axle_y"], _M["axle_y"],
+          "World lateral position of the wheel centre [m] (road frame y, to the left): the in-plane contact samples "
+          "the world road along the centre plane at this y (a grid road's section, a cross slope's height); no "
+          "effect on a road constant across y, nor on a drum"),
 )}
 
 #: today's inputs and outputs (before issue 22): their value references are 0 .. in all_variables order
@@ -175,6 +182,10 @@ OUTPUTS: dict[str, Variable] = {v.name: v for v in (
           "omega), the sign of the slip force: > 0 driving forward or braking in reverse"),
     _real("camber_contact", "output", "rad", None, None, None,
           "Camber the brush sees [rad]: the input camber plus the belt's roll relative to the rim (about +x)"),
+    # the world road (issue 22 "One world road"), appended
+    _real("road_cross_slope", "output", "1", None, None, None,
+          "Cross slope dz/dy of the world road under the wheel centre at axle_y [1] (y to the left: > 0 rises to "
+          "the left); 0 on a road constant across y"),
 )}
 
 ROAD_HEIGHT_MODES = ("uniform", "preview")

@@ -101,6 +101,7 @@ from . import statics
 from .config import ModelConfig
 from .integrator import GridState, MidpointIntegrator
 from .modes import free_rim_matrix, modes_of
+from ..physics.road import cross_slope_at, varies_across
 from .road_contact import PreviewRoad, RoadContact
 
 _INPUT_NAMES = ("road_height", "axle_x", "axle_z", "speed", "drive_torque")
@@ -164,7 +165,7 @@ class CoupledTireModel:
         # its copy at the start of a step, work (inputs, requests, outputs) and the last finite outputs
         self._pv = np.concatenate([self.ring.pv, [params.R, params.h0, self.config.max_penetration,
                                                   1.0 if self.config.road_height_mode == "uniform" else 0.0,
-                                                  self.h]])
+                                                  self.h, 0.0]])
         assert len(self._pv) == rs.N_MODEL_PARAMS
         self._st = np.zeros(rs.N_STATE)
         self._backup = np.zeros(rs.N_STATE)
@@ -175,6 +176,10 @@ class CoupledTireModel:
         self.output_vector = np.zeros(rs.N_OUT)
         self.output_fields = rs.OUTPUT_FIELDS
         self._initialised = False
+        #: the tire's world lateral position [m] (the axle_y input, :meth:`set_lateral_position`)
+        self.axle_y = 0.0
+        #: the road coordinate under the axle at initialisation [m]: its world x (axle_x) on the flat base, 0 on a drum
+        self._s0 = 0.0
 
     @property
     def road(self):
@@ -220,8 +225,37 @@ class CoupledTireModel:
                                   f"the limit is max_penetration = {self.config.max_penetration * 1e3:.0f} mm")
 
     def _lift(self, road_height: float) -> float:
-        """Uniform road lift [m] (the road_height input in uniform mode, 0 in preview mode)."""
-        return road_height if self.preview is None else 0.0
+        """Uniform road lift [m] (the road_height input in uniform mode, 0 in preview mode), plus the world road's
+        cross-slope height at the tire's lateral position."""
+        return (road_height if self.preview is None else 0.0) + self._pv[rs.M_ROAD_Z]
+
+    # ---- the world road ---------------------------------------------------------------------------------
+    def set_lateral_position(self, axle_y: float) -> None:
+        """Put the tire at the world lateral position ``axle_y`` [m] (y to the left): the in-plane contact then
+        samples the world road along its centre plane there (a grid road's section, a cross slope's height).  A road
+        constant across y is unaffected (the value is only kept).  Held until the next call (an input held over a
+        communication step).
+        """
+        try:
+            y = float(axle_y)
+        except (TypeError, ValueError):
+            raise ModelInputError("axle_y", axle_y, "must be a number") from None
+        if not (math.isfinite(y) and abs(y) <= MAX_ABS_INPUT["axle_y"]):
+            raise ModelInputError("axle_y", axle_y, f"must be finite, magnitude at most {MAX_ABS_INPUT['axle_y']:g}")
+        if y == self.axle_y:
+            return
+        self.axle_y = y
+        self.road_contact.set_lateral_position(y)
+        self._pv[rs.M_ROAD_Z] = self.road.profile.cross_slope * y
+
+    def road_cross_slope(self, t: float | None = None) -> float:
+        """The world road's cross slope dz/dy [1] under the axle at time t (default: the last output time), at the
+        tire's lateral position (0 on a road constant across y)."""
+        profile = self.road.profile
+        if not varies_across(profile):
+            return 0.0
+        t = float(self._st[rs.OUT_T]) if t is None else t
+        return cross_slope_at(profile, self.s_at(t), self.axle_y)
 
     def _penetration_error(self, comp: float, value) -> ModelInputError:
         """The error for a compression comp [m] of the tire at the axle beyond max_penetration."""
@@ -275,7 +309,10 @@ class CoupledTireModel:
         lift = self._lift(v["road_height"])
         self._check_penetration(v["axle_z"] - lift, "axle_z", axle_z)
         t = float(time)
-        self.road_contact.reset_preview(self.config.preview_distance, v["road_height"])
+        # the world road: the road coordinate under the axle starts at its world x on the flat base (on a drum,
+        # the drum's own surface, at 0); a master starting at axle_x = 0 sees the road as before
+        self._s0 = v["axle_x"] if self.config.drum_radius == 0.0 else 0.0
+        self.road_contact.reset_preview(self._s0 + self.config.preview_distance, v["road_height"], self._s0)
         V = v["speed"]
         z_a = v["axle_z"]
 
@@ -289,7 +326,8 @@ class CoupledTireModel:
             raise ModelInputError("drive_torque", drive_torque, str(exc)) from None
         st = self._st
         st[:] = 0.0
-        st[rs.T] = st[rs.T_PREV] = st[rs.IN_TIME] = st[rs.OUT_T] = t        # the grid starts at t, s = psi = 0
+        st[rs.T] = st[rs.T_PREV] = st[rs.IN_TIME] = st[rs.OUT_T] = t        # the grid starts at t, s = s0, psi = 0
+        st[rs.S] = st[rs.S_PREV] = self._s0
         st[rs.Y:rs.Y + N_STATES] = y
         st[rs.Y_PREV:rs.Y_PREV + N_STATES] = y
         st[rs.C:rs.C + 6] = st[rs.C_PREV:rs.C_PREV + 6] = (c.Fz, c.Fxn, c.My, c.length, c.K, c.n)
@@ -312,7 +350,7 @@ class CoupledTireModel:
         route = self.road_contact.route_for(speed)
         c, w = self._contact_c, self._contact_w
         while True:
-            code = rs.contact_kernel(0.0, dx, R_belt, lift, 0.0, self._pv, route.rd, route.table.tab, route.arrays(),
+            code = rs.contact_kernel(self._s0, dx, R_belt, lift, 0.0, self._pv, route.rd, route.table.tab, route.arrays(),
                                      c, w)
             if code == rs.DONE:
                 return _forces_of(c)
@@ -321,7 +359,7 @@ class CoupledTireModel:
             elif code == rs.NEED_BAND:
                 route.set_band(int(w[rs.W_POINT]))
             elif code == rs.NEED_CONTACT:
-                return self.road_contact.contact(0.0, dx, R_belt, lift, speed, 0.0)
+                return self.road_contact.contact(self._s0, dx, R_belt, lift, speed, 0.0)
             else:
                 raise ContactError(route.solver.failure_message(float(w[rs.W_COMP]), int(w[rs.W_POINT])))
 
@@ -484,6 +522,7 @@ class CoupledTireModel:
         # warm starts of the contact solvers affect the converged result only below the Newton tolerance;
         # they are saved too so that a restored run is bit-identical
         state["warm"] = copy.deepcopy(self.road_contact.warm_states())
+        state["axle_y"], state["s0"] = self.axle_y, self._s0
         return state
 
     def set_state(self, state) -> None:
@@ -493,6 +532,8 @@ class CoupledTireModel:
         self.output_vector[:] = state["out"]
         self._initialised = state["initialised"]
         self._w[rs.W_PHASE] = self._w[rs.W_HAVE_C] = 0.0
+        self.set_lateral_position(state.get("axle_y", 0.0))
+        self._s0 = state.get("s0", 0.0)
         buffered = state["preview"]
         if buffered is None:
             self.road_contact.preview = None

@@ -42,6 +42,7 @@ from typing import Any, Callable
 from ..interface import (CONFIG, ERROR, INPUTS, MAX_STEP, MIN_STEP, MODEL_CONFIG_NAMES, OK, OUTPUTS, WARNING,
                          TIME_TOLERANCE, ModelInputError, Variable, all_variables)
 from ..parameters import BUILTIN_SETS, DEFAULT_SET, PARAMETER_SPECS, ParameterError, load_parameter_set
+from ..physics.road import varies_across
 from .config import ModelConfig
 from .registry import DEFAULT_MODEL, create_model
 
@@ -141,6 +142,8 @@ class TireInstance:
         self._plans: dict[tuple, tuple | None] = {}
         self._layer_names: tuple = ()
         self._layer = False
+        self._world = None
+        self._varies = False
 
     # ---- variable access -------------------------------------------------------------------------------------
     def get(self, name: str) -> Any:
@@ -285,6 +288,9 @@ class TireInstance:
             if bad:
                 return self._fail(f"doStep at t={current_time!r} s: {bad}")
         try:
+            world = self._world
+            if world is not None and v["axle_y"] != world.axle_y:
+                world.set_lateral_position(v["axle_y"])         # checks it (NaN included)
             if self._layer:
                 code = self._advance(step_size, rh, ax, az, sp, tq, vy, cam, yaw, mus, checked=True)
                 message = ""
@@ -312,6 +318,8 @@ class TireInstance:
         if message:
             return self._fail(f"doStep at t={current_time!r} s, step {step_size!r} s: {message}")
         self.time = current_time + step_size
+        if self._varies:
+            self.values["road_cross_slope"] = self._world.road_cross_slope()
         return OK
 
     def _fail(self, message: str, keep_failure: bool = False) -> int:
@@ -360,6 +368,10 @@ class TireInstance:
             self._out_index = {name: fields.index(name) for name in OUTPUTS if name in fields}
             self._plans = {}
         self._layer = bool(self._layer_names) and self._advance is not None
+        # the world road (axle_y, road_cross_slope): the in-plane model that samples it
+        inner = getattr(model, "inner", model)
+        self._world = inner if hasattr(inner, "set_lateral_position") else None
+        self._varies = self._world is not None and varies_across(self._world.road.profile)
         return ""
 
     def _blame(self, params, values: dict, exc: Exception) -> str:
@@ -394,10 +406,14 @@ class TireInstance:
             if not message:
                 v = self.values
                 layer = {name: v[name] for name in self._layer_names}
+                if self._world is not None:
+                    self._world.set_lateral_position(v["axle_y"])
                 out = self.model.initialise(axle_x=v["axle_x"], axle_z=v["axle_z"], speed=v["speed"],
                                             road_height=v["road_height"], drive_torque=v["drive_torque"],
                                             time=self.time, **layer)
                 message = self._store_outputs(out)
+                if not message and self._varies:
+                    self.values["road_cross_slope"] = self._world.road_cross_slope()
                 if message:
                     message = f"initialisation failed: {message}"
         except Exception as exc:

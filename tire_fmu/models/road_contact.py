@@ -21,8 +21,8 @@ from ..parameters import TireParameters
 from ..physics.contact import ContactSolver
 from ..physics.rigid_ring import ContactForces
 from ..physics import ring_step as rs
-from ..physics.road import (GAUSS8, FlatProfile, Pothole, Profile, RandomProfile, RectangularCleat, Road, Step,
-                            TabulatedProfile, piecewise_linear_mean, profile_from_spec)
+from ..physics.road import (GAUSS8, FlatProfile, GridProfile, Pothole, Profile, RandomProfile, RectangularCleat, Road,
+                            RoadError, Step, TabulatedProfile, piecewise_linear_mean, profile_from_spec, varies_across)
 from .config import ModelConfig
 from .tables import FlatTable, quantised_speed, shared_table
 
@@ -94,6 +94,9 @@ class RoadContact:
         if not isinstance(profile, Profile):
             profile = profile_from_spec(profile or None)
         self.road = Road(profile, config.drum_radius)
+        if config.drum_radius and varies_across(profile):
+            raise RoadError("a road varying across y (cross_slope, a grid road) needs the flat base "
+                            f"(drum_radius = 0); the drum is its own surface, drum_radius = {config.drum_radius!r} m")
         self.preview = PreviewRoad() if config.road_height_mode == "preview" else None
         self.runout = runout
         self._runout_table = None
@@ -104,11 +107,23 @@ class RoadContact:
         self._last_route = (None, None)
 
     # ---- state ----------------------------------------------------------------------------------------
-    def reset_preview(self, first_distance: float, first_height: float) -> None:
-        """Start a new preview buffer with one sample (at initialisation); no-op in uniform mode."""
+    def reset_preview(self, first_distance: float, first_height: float, s_now: float = 0.0) -> None:
+        """Start a new preview buffer with one sample at road coordinate first_distance [m] (at initialisation, the
+        axle over s_now [m]); no-op in uniform mode."""
         if self.preview is not None:
             self.preview = PreviewRoad()
-            self.preview.add(first_distance, first_height, 0.0)
+            self.preview.add(first_distance, first_height, s_now)
+
+    def set_lateral_position(self, y: float) -> None:
+        """See the world road at the lateral position y [m]: a grid road's section at y (in place, so the compiled
+        routes keep their arrays; their level regions follow).  A cross slope is the model's lift, not the road's."""
+        profile = self.road.profile
+        if isinstance(profile, GridProfile):
+            profile.set_lateral_position(y)
+            regions = profile.constant_regions()
+            for route in self._routes.values():
+                (route.rd[rs.R_LO_END], route.rd[rs.R_LO_CLOSED], route.rd[rs.R_LO_LEVEL], route.rd[rs.R_HI_START],
+                 route.rd[rs.R_HI_CLOSED], route.rd[rs.R_HI_LEVEL]) = regions
 
     def warm_states(self) -> dict:
         """{speed: (warm state, tread offset)} of the contact solvers (for bit-identical save/restore)."""
@@ -287,7 +302,7 @@ class Route:
         self.solver = solver
         self.table = table
         profile = rc.road.profile
-        kind = {FlatProfile: rs.PROFILE_FLAT, TabulatedProfile: rs.PROFILE_TABULATED,
+        kind = {FlatProfile: rs.PROFILE_FLAT, TabulatedProfile: rs.PROFILE_TABULATED, GridProfile: rs.PROFILE_TABULATED,
                 RandomProfile: rs.PROFILE_RANDOM, RectangularCleat: rs.PROFILE_BOX, Pothole: rs.PROFILE_BOX,
                 Step: rs.PROFILE_STEP}.get(type(profile))
         rd = np.zeros(rs.N_ROUTE)

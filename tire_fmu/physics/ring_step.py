@@ -82,9 +82,11 @@ N_WORK = W_OUT + N_OUT
 
 # ---- model constants, after the rigid ring's parameters in the parameter vector -------------------------------
 #: ring radius R [m], tread thickness h0 [m], the penetration limit [m], 1 in uniform road-height mode (the
-#: road_height input lifts the road; 0: preview mode), the internal step h [s]
-M_R, M_H0, M_MAXPEN, M_UNIFORM, M_H = range(N_PARAMS, N_PARAMS + 5)
-N_MODEL_PARAMS = N_PARAMS + 5
+#: road_height input lifts the road; 0: preview mode), the internal step h [s]; the world road's height at the
+#: tire's lateral position from its cross slope, cross_slope * axle_y [m] (a lift of the whole in-plane road, added
+#: to the uniform road_height; 0 on a road constant across y)
+M_R, M_H0, M_MAXPEN, M_UNIFORM, M_H, M_ROAD_Z = range(N_PARAMS, N_PARAMS + 6)
+N_MODEL_PARAMS = N_PARAMS + 6
 
 # ---- the route vector of one contact solver (speed) -----------------------------------------------------------
 #: the route (ROUTE_*); road's upper bound z_max [m]; the solver's node spacing [rad] and R_e [m]; the profile's
@@ -396,7 +398,7 @@ def outputs_kernel(st, pv, t, w):
     w[o + 3] = My
     w[o + 4] = y[6]
     w[o + 5] = (1 - wt) * st[C_PREV + C_LEN] + wt * st[C + C_LEN]
-    w[o + 6] = z_a - st[IN_RH]                     # loaded radius: the axle above the uniform road height
+    w[o + 6] = z_a - st[IN_RH] - pv[M_ROAD_Z]      # loaded radius: the axle above the uniform road height
     w[o + 7] = x_a + y[0]
     w[o + 8] = z_a + y[1]
     w[o + 9] = Fz_c
@@ -414,7 +416,7 @@ def _take_inputs(st, w, backup, pv):
     """Start a step: save the state, check the axle height, hold the new inputs from the last output time."""
     backup[:] = st
     rh, ax, az = w[W_NEW], w[W_NEW + 1], w[W_NEW + 2]
-    lift = rh if pv[M_UNIFORM] != 0.0 else 0.0
+    lift = (rh if pv[M_UNIFORM] != 0.0 else 0.0) + pv[M_ROAD_Z]
     # compression of the whole tire at the axle, beyond which the ring model is meaningless
     comp = pv[M_R] + pv[M_H0] - (az - lift)
     if comp > pv[M_MAXPEN]:
@@ -509,7 +511,7 @@ def step_kernel(st, w, backup, pv, rd, tab, cx, out):
     t_end = w[W_T_END]
     h = pv[M_H]
     V = st[IN_V]
-    lift = st[IN_RH] if pv[M_UNIFORM] != 0.0 else 0.0
+    lift = (st[IN_RH] if pv[M_UNIFORM] != 0.0 else 0.0) + pv[M_ROAD_Z]
     c = np.empty(N_CONTACT)
     f = np.empty(N_STATES)
     J = np.empty((N_STATES, N_STATES))
