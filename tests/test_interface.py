@@ -54,7 +54,7 @@ def test_inputs_and_outputs_are_the_documented_si_contract():
     range changed in ``interface.py`` is a failing test and not only a regenerated README table."""
     contract = {
         "road_height": ("input", "m", -10.0, 10.0), "axle_x": ("input", "m", -1e7, 1e7),
-        "axle_z": ("input", "m", -10.0, 10.0), "speed": ("input", "m/s", 0.0, 100.0),
+        "axle_z": ("input", "m", -10.0, 10.0), "speed": ("input", "m/s", -100.0, 100.0),
         "drive_torque": ("input", "N.m", -1e5, 1e5),
         "Fx": ("output", "N", None, None), "Fz": ("output", "N", None, None), "My": ("output", "N.m", None, None),
         "omega": ("output", "rad/s", None, None), "contact_length": ("output", "m", 0.0, None),

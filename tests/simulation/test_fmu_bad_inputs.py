@@ -36,14 +36,14 @@ def test_errors_reach_the_logger_with_logging_off_and_error_message_is_readable(
     """A bad input is fmi2Error: logged even with loggingOn = false; ``error_message`` holds it as well."""
     with FmuRunner(tire_fmu_path, "quiet", logging_on=False) as inst:
         inst.initialise({"n_nodes": 120, "n_modes": 20}, {"axle_z": 0.31, "speed": 8.0})
-        inst.set({"speed": -2.5})
+        inst.set({"speed": -250.0})
         with pytest.raises(Exception) as err:
             inst.step(1e-3)
         assert getattr(err.value, "status", None) == 3
         assert [(s, c) for s, c, _ in inst.messages] == [(3, "logStatusError")]
-        assert "speed" in inst.messages[0][2] and "-2.5" in inst.messages[0][2]
+        assert "speed" in inst.messages[0][2] and "-250" in inst.messages[0][2]
         message = inst.get(["error_message"])["error_message"]
-        assert "speed" in message and "-2.5" in message
+        assert "speed" in message and "-250" in message
 
 
 def test_fixed_parameter_after_initialisation_is_ignored_with_warning(tire_fmu_path):

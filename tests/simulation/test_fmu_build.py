@@ -64,7 +64,7 @@ def test_model_description_content(tire_fmu_path):
     by_name = {v.get("name"): v for v in variables}
     assert by_name["k_u"].find("Real").get("min") == "1000"
     assert by_name["n_nodes"].find("Integer").get("min") == "24"
-    assert by_name["speed"].find("Real").get("min") == "0"
+    assert by_name["speed"].find("Real").get("min") == "-100"      # reversing (issue 22)
     assert by_name["k_u"].get("variability") == "fixed" and by_name["k_u"].get("initial") == "exact"
     assert by_name["Fz"].find("Real").get("unit") == "N"
     outputs = [i + 1 for i, v in enumerate(variables) if v.get("causality") == "output"]
