@@ -27,7 +27,9 @@ import importlib.util
 import json
 import math
 import os
+import shutil
 import sys
+import tempfile
 
 # Scenarios: (string parameters, real parameters, initial inputs, steps, communication step [s], input function of
 # the step index -> {input: value} or None).  Roads start 0.3 m ahead so that the footprint meets them
@@ -59,7 +61,19 @@ SCENARIOS = (
     # at a 2 deg slip angle
     ("reversing", {}, {}, {"axle_z": 0.30, "speed": -8.0}, 100, 1e-3,
      lambda k: {"lateral_velocity": -8.0 * math.tan(math.radians(2.0))}),
+    # the world road (issue 22): a grid road (its CSV written by warm(), {grid}) under a tire moving across y (the
+    # section recomputed in place, the cross-slope output), and a cross slope at a half-track axle_y = 0.775 m
+    ("grid road, moving axle_y", {"road_profile": "grid:path={grid}"}, {}, {**_BASE, "axle_y": 0.1}, 120, 1e-3,
+     lambda k: {"axle_y": 0.1 + 0.004 * k}),
+    ("cross slope", {"road_profile": "flat:cross_slope=0.02"}, {}, {"axle_z": 0.30 + 0.02 * 0.775, "speed": 8.0,
+                                                                    "axle_y": 0.775}, 100, 1e-3, None),
 )
+
+#: the grid road of the warm-up [m]: first row a corner cell then y, each further row x then z per y (a 1 cm bump
+#: 0.32 .. 0.38 m ahead at y >= 0.3 m, ramping up from y = 0.2 m; level elsewhere).  warm() writes it to a temporary
+#: file: its path is data read at initialisation, in no compiled code, so the cache bytes do not depend on it
+_GRID_CSV = ("x\\y,-1.0,0.2,0.3,1.0\n-1.0,0,0,0,0\n0.3,0,0,0,0\n0.32,0,0,0.01,0.01\n0.38,0,0,0.01,0.01\n"
+             "0.4,0,0,0,0\n10.0,0,0,0,0\n")
 
 
 def _without_type_annotations() -> bool:
@@ -121,12 +135,27 @@ def warm(resources: str) -> dict:
             raise RuntimeError(f"warm-up {what}: status {status}: {text}")
         slave.messages.clear()
 
+    grid_dir = tempfile.mkdtemp(prefix="tire_fmu_warm_")
+    grid = os.path.join(grid_dir, "grid.csv")
+    with open(grid, "w", encoding="utf-8") as fh:
+        fh.write(_GRID_CSV)
+    try:
+        _drive(slave, vr, check, grid)
+    finally:
+        shutil.rmtree(grid_dir, ignore_errors=True)
+    return {"scenarios": [s[0] for s in SCENARIOS], "specialisations": _specialisations(config["package"]),
+            "annotations_left_out": blank}
+
+
+def _drive(slave, vr: dict, check, grid: str) -> None:
+    """Run every scenario of :data:`SCENARIOS` on one slave (``{grid}`` in a string: the grid CSV's path)."""
     for name, strings, reals, start, steps, dt, inputs in SCENARIOS:
         check(slave.reset(), f"{name}: reset")
         check(slave.setup_experiment(0.0, None, None), f"{name}: setup")
         check(slave.enter_initialization_mode(), f"{name}: enter initialisation")
         if strings:
-            check(slave.set_string(tuple(vr[k] for k in strings), list(strings.values())), f"{name}: strings")
+            text = [v.replace("{grid}", grid) for v in strings.values()]
+            check(slave.set_string(tuple(vr[k] for k in strings), text), f"{name}: strings")
         values = {**reals, **start}
         check(slave.set_real(tuple(vr[k] for k in values), list(values.values())), f"{name}: reals")
         check(slave.exit_initialization_mode(), f"{name}: exit initialisation")
@@ -143,8 +172,6 @@ def warm(resources: str) -> dict:
             check(slave.set_fmu_state(snapshot)[0], "set state")
             check(slave.do_step(t, dt, True), "step after set state")
         check(slave.terminate(), f"{name}: terminate")
-    return {"scenarios": [s[0] for s in SCENARIOS], "specialisations": _specialisations(config["package"]),
-            "annotations_left_out": blank}
 
 
 if __name__ == "__main__":
