@@ -67,6 +67,9 @@ SCENARIOS = (
      lambda k: {"axle_y": 0.1 + 0.004 * k}),
     ("cross slope", {"road_profile": "flat:cross_slope=0.02"}, {}, {"axle_z": 0.30 + 0.02 * 0.775, "speed": 8.0,
                                                                     "axle_y": 0.775}, 100, 1e-3, None),
+    # spin mode 'speed' (issue 22): the rim spin prescribed (an infinite rim inertia in the kernels' parameters)
+    ("spin mode speed", {"spin_mode": "speed"}, {}, {"axle_z": 0.30, "speed": 8.0, "spin_speed": 25.0}, 100, 1e-3,
+     lambda k: {"spin_speed": 25.0 + 0.01 * k}),
 )
 
 #: the grid road of the warm-up [m]: first row a corner cell then y, each further row x then z per y (a 1 cm bump

@@ -101,7 +101,7 @@ def _real(name, causality, unit, start, lo, hi, description):
 
 #: Magnitude limits of the inputs the model accepts (beyond them the ring model is meaningless).
 MAX_ABS_INPUT = {"road_height": 10.0, "axle_x": 1e7, "axle_z": 10.0, "speed": 100.0, "drive_torque": 1e5,
-                 "lateral_velocity": 100.0, "camber": 0.5, "yaw_rate": 100.0, "axle_y": 1e7}
+                 "lateral_velocity": 100.0, "camber": 0.5, "yaw_rate": 100.0, "spin_speed": 500.0, "axle_y": 1e7}
 _M = MAX_ABS_INPUT
 
 INPUTS: dict[str, Variable] = {v.name: v for v in (
@@ -142,6 +142,11 @@ INPUTS: dict[str, Variable] = {v.name: v for v in (
           "World lateral position of the wheel centre [m] (road frame y, to the left): the in-plane contact samples "
           "the world road along the centre plane at this y (a grid road's section, a cross slope's height); no "
           "effect on a road constant across y, nor on a drum"),
+    # spin mode (issue 22), appended
+    _real("spin_speed", "input", "rad/s", 0.0, -_M["spin_speed"], _M["spin_speed"],
+          "Spin speed of the rim about +y [rad/s] from the master's driveline, > 0 rolling forward: used with "
+          "spin_mode='speed' (the rim spin is then prescribed, the rim inertia I_ay and drive_torque unused; "
+          "spin_torque is the reaction); ignored with spin_mode='torque'"),
 )}
 
 #: today's inputs and outputs (before issue 22): their value references are 0 .. in all_variables order
@@ -186,10 +191,16 @@ OUTPUTS: dict[str, Variable] = {v.name: v for v in (
     _real("road_cross_slope", "output", "1", None, None, None,
           "Cross slope dz/dy of the world road under the wheel centre at axle_y [1] (y to the left: > 0 rises to "
           "the left); 0 on a road constant across y"),
+    # spin mode (issue 22), appended
+    _real("spin_torque", "output", "N.m", None, None, None,
+          "Torque of the tire on the rim about +y [N.m] (the sidewall torque, = My): with spin_mode='speed' the "
+          "reaction on the master's driveline, which applies -spin_torque to hold spin_speed; steady driving "
+          "spin_torque = -(R_e Fx - R_e Fx_free), R_e = R (< 0 when the tire drives forward)"),
 )}
 
 ROAD_HEIGHT_MODES = ("uniform", "preview")
 CONTACT_MODES = ("flexible", "single_point")
+SPIN_MODES = ("torque", "speed")
 
 #: Configuration: everything that is not a tire parameter (fixed parameters of the FMU).
 CONFIG: dict[str, Variable] = {v.name: v for v in (
@@ -217,7 +228,16 @@ CONFIG: dict[str, Variable] = {v.name: v for v in (
     Variable("contact_mode", "String", "parameter", None, "flexible", None, None,
              f"Contact model, one of {', '.join(CONTACT_MODES)}: 'flexible' (the flexible-ring footprint samples "
              "the road at every node) or 'single_point' (road height under the belt centre)", CONTACT_MODES),
+    # spin mode (issue 22), appended
+    Variable("spin_mode", "String", "parameter", None, "torque", None, None,
+             f"Who integrates the rim spin, one of {', '.join(SPIN_MODES)}: 'torque' (the FMU, with the rim inertia "
+             "I_ay driven by drive_torque) or 'speed' (the master's driveline, which has the wheel inertia: the "
+             "spin_speed input prescribes the rim spin and spin_torque is the tire's reaction torque)", SPIN_MODES),
 )}
+
+#: configuration entries added after the out-of-plane inputs and outputs (issue 22): in all_variables they follow
+#: every other variable, so that no value reference before them moves
+APPENDED_CONFIG = ("spin_mode",)
 
 #: The configuration entries that configure the model itself (all of CONFIG but the parameter-set choice).
 MODEL_CONFIG_NAMES = tuple(name for name in CONFIG if name != "parameter_set")
@@ -255,8 +275,9 @@ def all_variables(defaults: TireParameters | None = None) -> dict[str, Variable]
     # today's variables first (their value references unchanged), the out-of-plane inputs and outputs appended
     new_in = {k: v for k, v in inputs.items() if k not in LEGACY_INPUTS}
     new_out = {k: v for k, v in OUTPUTS.items() if k not in LEGACY_OUTPUTS}
-    return {**{k: inputs[k] for k in LEGACY_INPUTS}, **{k: OUTPUTS[k] for k in LEGACY_OUTPUTS}, **params, **CONFIG,
-            **DIAGNOSTICS, **new_in, **new_out}
+    config = {k: v for k, v in CONFIG.items() if k not in APPENDED_CONFIG}
+    return {**{k: inputs[k] for k in LEGACY_INPUTS}, **{k: OUTPUTS[k] for k in LEGACY_OUTPUTS}, **params, **config,
+            **DIAGNOSTICS, **new_in, **new_out, **{k: CONFIG[k] for k in APPENDED_CONFIG}}
 
 
 def free_radius_start(params: TireParameters) -> float:
@@ -303,6 +324,8 @@ class StepOutputs:
     slip_angle: float = 0.0
     slip_ratio: float = 0.0
     camber_contact: float = 0.0
+    # spin mode (issue 22; the sidewall torque on the rim, = My)
+    spin_torque: float = 0.0
 
     def as_dict(self) -> dict:
         return dict(self.__dict__)

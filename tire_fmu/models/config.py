@@ -34,6 +34,8 @@ class ModelConfig:
             flat-road solution versus loaded radius (linear interpolation, 0.025 mm spacing; error below
             0.1 N) instead of a full solve at every step. Obstacles and run-out always use full solves.
         gravity: gravity acting on the belt mass [m/s^2] (default 0: the vehicle's unsprung mass owns it).
+        spin_mode: "torque" (the model integrates the rim spin with I_ay from drive_torque) or "speed" (the rim
+            spin is prescribed by :meth:`~tire_fmu.models.coupled.CoupledTireModel.set_spin_speed`; issue 22).
         max_penetration: largest allowed compression of the tire (free radius minus loaded radius) [m]
             before a step is rejected as a deep penetration.
     """
@@ -48,6 +50,7 @@ class ModelConfig:
     contact_table: bool = True
     gravity: float = GRAVITY_DEFAULT
     max_penetration: float = 0.08
+    spin_mode: str = "torque"
 
     @classmethod
     def from_mapping(cls, values: Mapping[str, Any]) -> "ModelConfig":
@@ -60,7 +63,8 @@ class ModelConfig:
 
     def validate(self) -> None:
         """Raise ValueError naming the setting and its value if any value is invalid."""
-        for name in ("internal_step", "road_height_mode", "preview_distance", "contact_mode", "drum_radius"):
+        for name in ("internal_step", "road_height_mode", "preview_distance", "contact_mode", "drum_radius",
+                     "spin_mode"):
             message = CONFIG[name].check(getattr(self, name))
             if message:
                 raise ValueError(message)

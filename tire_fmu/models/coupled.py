@@ -96,7 +96,7 @@ from ..interface import MAX_ABS_INPUT, MIN_STEP, MAX_STEP, ModelInputError, Step
 from ..parameters import TireParameters, check_coupling
 from ..physics import ring_step as rs
 from ..physics.contact import ContactError
-from ..physics.rigid_ring import N_STATES, ContactForces, FrictionLimitError, RigidRing
+from ..physics.rigid_ring import N_STATES, OMEGA_A, P_IAY, ContactForces, FrictionLimitError, RigidRing
 from . import statics
 from .config import ModelConfig
 from .integrator import GridState, MidpointIntegrator
@@ -167,6 +167,16 @@ class CoupledTireModel:
                                                   1.0 if self.config.road_height_mode == "uniform" else 0.0,
                                                   self.h, 0.0]])
         assert len(self._pv) == rs.N_MODEL_PARAMS
+        # spin mode (issue 22): 'speed' prescribes the rim spin omega_a (set_spin_speed), held over each step; in
+        # the kernels an infinite rim inertia makes Eq. (3.114) d(omega_a)/dt = (k_bt th + c_bt (wb - wa) + T) / I_ay
+        # exactly 0 (and its Jacobian row 0), so the same compiled step runs with omega_a as an input and
+        # drive_torque unused; the sidewall torque on the rim (My) is then the driveline's reaction
+        self._speed_mode = self.config.spin_mode == "speed"
+        if self._speed_mode:
+            self._pv[P_IAY] = math.inf
+        #: the spin_speed input [rad/s] (:meth:`set_spin_speed`), used in spin_mode 'speed'
+        self.spin_speed = 0.0
+        self._spin_before = 0.0
         self._st = np.zeros(rs.N_STATE)
         self._backup = np.zeros(rs.N_STATE)
         self._w = np.zeros(rs.N_WORK)
@@ -215,6 +225,65 @@ class CoupledTireModel:
         if speed < 0.0 and self.config.road_height_mode == "preview":
             raise ModelInputError("speed", speed, "must be >= 0 with road_height_mode = 'preview' (the road is "
                                   "buffered preview_distance ahead of the axle in the forward direction)")
+
+    def set_spin_speed(self, spin_speed: float) -> None:
+        """Hold the rim spin ``spin_speed`` [rad/s] (about +y, > 0 rolling forward) from the next step (or
+        :meth:`initialise`) on: the rim's spin in spin_mode 'speed' (kept, unused, in 'torque').
+
+        Raises:
+            ModelInputError: not a finite number within +-MAX_ABS_INPUT['spin_speed'] (the held value unchanged).
+        """
+        try:
+            w = float(spin_speed)
+        except (TypeError, ValueError):
+            raise ModelInputError("spin_speed", spin_speed, "must be a number") from None
+        if not abs(w) <= MAX_ABS_INPUT["spin_speed"]:                 # NaN fails too
+            raise ModelInputError("spin_speed", spin_speed,
+                                  f"must be finite, magnitude at most {MAX_ABS_INPUT['spin_speed']:g} rad/s")
+        self.spin_speed = w
+
+    def _static_state(self, contact_at, V: float, T: float, T_input, dz_min: float):
+        """The steady rolling state (y, c) of :meth:`RigidRing.static_state` for the drive torque T [N.m]; in spin
+        mode 'speed' for the held spin instead (:meth:`_torque_for_spin`), omega_a = omega_b = spin_speed."""
+        if self._speed_mode:
+            T = self._torque_for_spin(contact_at, V, dz_min)
+        try:
+            y, c = self.ring.static_state(contact_at, V, T, dz_min)
+        except FrictionLimitError as exc:
+            name, value = ("spin_speed", self.spin_speed) if self._speed_mode else ("drive_torque", T_input)
+            raise ModelInputError(name, value, str(exc)) from None
+        if self._speed_mode:
+            y[5] = y[OMEGA_A] = self.spin_speed          # the converged spin to rounding, made exact
+        return y, c
+
+    def _torque_for_spin(self, contact_at, V: float, dz_min: float) -> float:
+        """The rim torque T [N.m] whose steady rolling state spins at spin_speed (secant on T; the spin of the
+        steady state rises monotonically with T through the brush's slip, Eq. 3.107).
+
+        Raises:
+            ModelInputError: no steady state spins at spin_speed (standstill with a spin, or beyond the friction
+                limit).
+        """
+        target = self.spin_speed
+
+        def spin(T):
+            try:
+                return float(self.ring.static_state(contact_at, V, T, dz_min)[0][OMEGA_A]) - target
+            except FrictionLimitError:
+                raise ModelInputError("spin_speed", target, "no steady rolling state spins at this speed: the "
+                                      "slip it needs is at or beyond the friction limit") from None
+        T0, r0 = 0.0, spin(0.0)
+        if r0 == 0.0:
+            return 0.0
+        if V == 0.0:
+            raise ModelInputError("spin_speed", target, "must be 0 at standstill (speed = 0) for a static start")
+        T1, r1 = 10.0, spin(10.0)
+        for _ in range(40):
+            if r1 == r0 or abs(r1) <= 1e-13 * max(1.0, abs(target)):
+                break
+            T0, r0, T1 = T1, r1, T1 - r1 * (T1 - T0) / (r1 - r0)
+            r1 = spin(T1)
+        return T1
 
     def _check_penetration(self, R_l_axle: float, variable: str, value) -> None:
         # compression of the whole tire at the axle, beyond which the ring model is meaningless
@@ -320,10 +389,7 @@ class CoupledTireModel:
             return self._route_contact(dx, z_a + dz, lift, V)
         # static equilibrium: k_bz dz + c_bz w dx = Fz_c(z_a + dz) - m_b g, -k_bx dx + c_bx w dz + F_x = 0
         dz_min = p.R + p.h0 - self.config.max_penetration + lift - z_a + 1e-6
-        try:
-            y, c = self.ring.static_state(contact_at, V, v["drive_torque"], dz_min)
-        except FrictionLimitError as exc:
-            raise ModelInputError("drive_torque", drive_torque, str(exc)) from None
+        y, c = self._static_state(contact_at, V, v["drive_torque"], drive_torque, dz_min)
         st = self._st
         st[:] = 0.0
         st[rs.T] = st[rs.T_PREV] = st[rs.IN_TIME] = st[rs.OUT_T] = t        # the grid starts at t, s = s0, psi = 0
@@ -437,6 +503,10 @@ class CoupledTireModel:
         if speed < 0.0:
             self._check_direction(speed)
         w, st = self._w, self._st
+        if self._speed_mode:
+            # the held spin input: omega_a from the first grid point of the step on (undone by _roll_back)
+            self._spin_before = st[rs.Y + OMEGA_A]
+            st[rs.Y + OMEGA_A] = self.spin_speed
         w[rs.W_NEW:rs.W_DT + 1] = (road_height, axle_x, axle_z, speed, drive_torque, dt)
         route = self.road_contact.route_for(speed)
         rd, table = route.rd, route.table
@@ -487,6 +557,8 @@ class CoupledTireModel:
     def _roll_back(self, saved_preview) -> None:
         """Restore the state saved when the rejected step started (and the preview buffer)."""
         self._st[:] = self._backup
+        if self._speed_mode:
+            self._st[rs.Y + OMEGA_A] = self._spin_before
         self._w[rs.W_PHASE] = self._w[rs.W_HAVE_C] = 0.0
         if saved_preview is not None:
             self.preview.s, self.preview.z = saved_preview

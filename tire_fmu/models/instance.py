@@ -137,6 +137,7 @@ class TireInstance:
         # fast path of a model with ``advance``: outputs live in its output vector after a successful step
         self._advance = None
         self._out_vector = None
+        self._spin = None       # the in-plane model that takes the spin_speed input (set_spin_speed), issue 22
         self._out_index: dict[str, int] = {}
         self._live = False
         self._plans: dict[tuple, tuple | None] = {}
@@ -291,6 +292,9 @@ class TireInstance:
             world = self._world
             if world is not None and v["axle_y"] != world.axle_y:
                 world.set_lateral_position(v["axle_y"])         # checks it (NaN included)
+            spin = self._spin
+            if spin is not None and v["spin_speed"] != spin.spin_speed:
+                spin.set_spin_speed(v["spin_speed"])            # checks it (NaN included); held from this step
             if self._layer:
                 code = self._advance(step_size, rh, ax, az, sp, tq, vy, cam, yaw, mus, checked=True)
                 message = ""
@@ -368,6 +372,7 @@ class TireInstance:
             self._out_index = {name: fields.index(name) for name in OUTPUTS if name in fields}
             self._plans = {}
         self._layer = bool(self._layer_names) and self._advance is not None
+        self._spin = getattr(model, "inner", model) if hasattr(model, "set_spin_speed") else None
         # the world road (axle_y, road_cross_slope): the in-plane model that samples it
         inner = getattr(model, "inner", model)
         self._world = inner if hasattr(inner, "set_lateral_position") else None
@@ -406,6 +411,8 @@ class TireInstance:
             if not message:
                 v = self.values
                 layer = {name: v[name] for name in self._layer_names}
+                if self._spin is not None:
+                    self._spin.set_spin_speed(v["spin_speed"])
                 if self._world is not None:
                     self._world.set_lateral_position(v["axle_y"])
                 out = self.model.initialise(axle_x=v["axle_x"], axle_z=v["axle_z"], speed=v["speed"],

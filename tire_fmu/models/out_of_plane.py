@@ -73,7 +73,10 @@ LAYER_INPUTS = ("lateral_velocity", "camber", "yaw_rate", "mu_scale")
 LAYER_DEFAULTS = (0.0, 0.0, 0.0, 1.0)
 #: the layer's outputs, appended to the in-plane model's output vector
 LAYER_OUTPUTS = ("Fy", "Mx", "Mz", "slip_angle", "slip_ratio", "camber_contact")
-OUTPUT_FIELDS = rs.OUTPUT_FIELDS + LAYER_OUTPUTS
+#: and the spin mode's reaction (issue 22): spin_torque, the sidewall torque on the rim (= My), last
+OUTPUT_FIELDS = rs.OUTPUT_FIELDS + LAYER_OUTPUTS + ("spin_torque",)
+_MY = rs.OUTPUT_FIELDS.index("My")
+_SPIN_TORQUE = len(OUTPUT_FIELDS) - 1
 _N_IN = rs.N_OUT
 _LIMITS = {"lateral_velocity": 100.0, "camber": 0.5, "yaw_rate": 100.0}
 _MU_SCALE = (0.05, 5.0)
@@ -187,6 +190,7 @@ class OutOfPlaneTireModel:
         if info != 0:
             self._y[:] = self._y_old
             raise RuntimeError("out-of-plane layer: singular integrator matrix")
+        self.output_vector[_SPIN_TORQUE] = self.output_vector[_MY]
         if code == 0 and lay[op.L_BAD] != 0.0:
             code = int(lay[op.L_BAD])
         return code
@@ -274,6 +278,8 @@ class OutOfPlaneTireModel:
                         self._fo, lay, self._work, self.output_vector) != 0:
             y[:] = self._y_old
             raise RuntimeError("out-of-plane layer: singular integrator matrix")
+        out = self.output_vector
+        out[_SPIN_TORQUE] = out[_MY]
         if code == 0 and lay[L_BAD] != 0.0:
             code = int(lay[L_BAD])
         return code
