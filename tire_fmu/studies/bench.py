@@ -314,6 +314,41 @@ def rough_figures(args=None) -> list[Figure]:
                    section=sec)]
 
 
+#: the slip angle of the out-of-plane rows [rad] (issue 22: lateral_velocity = -V tan 2 deg, ISO 8855)
+SLIP_ANGLE = math.radians(2.0)
+
+
+def slip_angle_figures(args=None) -> list[Figure]:
+    """Step cost at a 2 deg slip angle against 0 deg on the cleat (0.4 LI / 30 km/h, 1 ms) and the rough road
+    (:data:`ROUGH_ROAD`), through the FMU in one run: issue 22's goal that a step with the out-of-plane part costs
+    <= 1.5x today's step on the same road (the 0 deg row is today's FMU step, the layer running without side slip).
+    Per-step wall time from a long and a 200-step run (initialisation cancels), interleaved, best of repeats."""
+    from ..simulation.fmu_cache import shared_runner
+
+    runner = shared_runner()
+    repeat = _repeat(args, 2, 6)
+    sec = ("out-of-plane step cost at 2 deg slip angle (lateral_velocity = -V tan 2 deg) against 0 deg, 1 ms steps, "
+           "through the FMU")
+    out = []
+    for label, (settings, inputs, _sim) in (("cleat 0.4 LI / 30 km/h", cleat_case(1e-3)),
+                                            ("rough road", rough_case(1e-3, 1.0))):
+        n = len(inputs["speed"])
+        vy = -float(inputs["speed"][0]) * math.tan(SLIP_ANGLE)
+        per_step = {}
+        for deg, case in ((0, inputs), (2, {**inputs, "lateral_velocity": np.full(n, vy)})):
+            short = {k: v[:200] for k, v in case.items()}
+            runner.run(case, 1e-3, settings, OUTPUTS)                   # warm-up
+            t_long = t_short = float("inf")
+            for _ in range(repeat):
+                t_long = min(t_long, best_time(lambda: runner.run(case, 1e-3, settings, OUTPUTS), 1))
+                t_short = min(t_short, best_time(lambda: runner.run(short, 1e-3, settings, OUTPUTS), 1))
+            per_step[deg] = (t_long - t_short) / (n - 200)
+            out.append(Figure(f"{label}: wall time per step at {deg} deg", 1e6 * per_step[deg], "us", section=sec))
+        out.append(Figure(f"{label}: step at 2 deg / step at 0 deg", per_step[2] / per_step[0], "-", 1.5,
+                          section=sec))
+    return out
+
+
 def trivial_ratio_figures(args=None) -> list[Figure]:
     """Flat-road tire step over a trivial pythonfmu FMU step: the same bare fmpy loop, interleaved in one run."""
     from ..simulation.fmu_cache import ensure_fmu
@@ -600,6 +635,7 @@ BENCHMARKS: dict[str, Callable] = {
     "cleat_python": lambda args: cleat_figures(profile=getattr(args, "profile", False)),
     "cleat_fmu": lambda args: (cleat_fmu_figures(args), []),
     "rough_fmu": lambda args: (rough_figures(args), []),
+    "slip_angle_fmu": lambda args: (slip_angle_figures(args), []),
     "trivial_ratio": lambda args: (trivial_ratio_figures(args), []),
     "threads": lambda args: (thread_figures(args), []),
     "first_instantiation": lambda args: (first_instantiation_figures(args), []),
