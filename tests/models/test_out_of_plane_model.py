@@ -131,3 +131,25 @@ def test_mu_scale_lowers_the_peak_lateral_force(params):
     half = m.output_value("Fy")
     Fz = m.output_value("Fz")
     assert half < 0.5 * params.mu * Fz * 1.02 and half < 0.6 * full
+
+
+def test_brush_runs_on_the_contact_solves_pressure_where_the_step_solves_it(params):
+    """Over a cleat (the compiled solve, route ROUTE_SAMPLED) the brush's footprint is the solve's node shape: its
+    forces sum to the contact's F_z, its pressure centre is the solve's (-My_contact / F_z) and it spans the contact
+    length; on the level stretch before the cleat (the flat table) it is the parabola."""
+    from tire_fmu.physics.rigid_ring import C_FZ, C_LEN
+    m = OutOfPlaneTireModel(params, ModelConfig(road_profile="rectangular_cleat:height=0.0125,width=0.01,position=0.6"))
+    m.initialise(axle_z=Z, speed=V)
+    vy = -V * math.tan(math.radians(2.0))
+    seen = []
+    for k in range(300):
+        m.advance(1e-3, 0.0, V * (k + 1) * 1e-3, Z, V, 0.0, lateral_velocity=vy)
+        seen.append(m.footprint_from_solve)
+        if m.footprint_from_solve:
+            c = m.inner._st[rs.C:]
+            Fz = c[C_FZ]
+            assert math.isclose(float(np.sum(m._fz)), Fz, rel_tol=1e-12)
+            # the solve's lever: My_contact sums R_e sin(phi) F_i, the brush x = -R_e phi (0.2 mm at the cleat)
+            assert abs(float(np.sum(m._fz * m._x)) / Fz - (-c[2] / Fz)) < 5e-4
+            assert math.isclose(float(m._x[0] - m._x[-1]) * len(m._x) / (len(m._x) - 1), c[C_LEN], rel_tol=1e-9)
+    assert not any(seen[:20]) and any(seen)

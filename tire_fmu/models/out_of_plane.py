@@ -23,11 +23,13 @@ the same communication step, not branches inside the in-plane code.  Per communi
    60 km/h) has h |V| / a = 0.33 (at 100 m/s, 2: damped, not oscillating, as the trapezoidal factor (1 - 1)/(1 + 1)
    = 0).  Measured: the 2 deg step response (steady F_y and its 63 % rise time) agrees with 0.5 ms substeps within
    0.01 %;
-3. the footprint: the flat-road table route of the in-plane step keeps no node forces, so the brush runs on
-   Pacejka's parabolic pressure q_z = 3 F_z / (4a) (1 - (x/a)^2) over the in-plane contact's length and load
-   (:func:`~tire_fmu.physics.out_of_plane.parabolic_footprint`, :data:`N_FOOTPRINT_NODES` nodes, the wiring plan's
-   fallback).  It is used on every route in this version, also where the in-plane step solves the contact (a
-   cleat): the solve's F_z and length enter, its node shape not yet (README, "Out-of-plane tire": not yet there).
+3. the footprint: where the in-plane step solved the last contact (the compiled solve, ``ROUTE_SAMPLED``: cleats,
+   random roads) the brush runs on the solve's node forces resampled on :data:`N_FOOTPRINT_NODES` segments
+   (:func:`~tire_fmu.physics.out_of_plane.solved_nodes_kernel`; the solver's result arrays are read, not changed);
+   the flat-road table route keeps no node forces, so there the brush runs on Pacejka's parabolic pressure
+   q_z = 3 F_z / (4a) (1 - (x/a)^2) over the in-plane contact's length and load
+   (:func:`~tire_fmu.physics.out_of_plane.parabolic_footprint`, the wiring plan's fallback; README, "Out-of-plane
+   tire", Footprint, has the difference).  :attr:`OutOfPlaneTireModel.footprint_from_solve` tells which.
 
 Lateral tread stiffness (lead's decision, issue 22): c_py = k_tx (``derive_out_of_plane(lateral_tread="k_tx")``).
 Rubber is isotropic, so the lateral brush stiffness equals the longitudinal one that the in-plane slip force
@@ -144,6 +146,8 @@ class OutOfPlaneTireModel:
             float(self.inner.ring.k_tx), float(self.inner.R_e),
             1.0 if self.inner.config.road_height_mode == "uniform" else 0.0, LAYER_STEP, 1.0)
         self.output_fields = OUTPUT_FIELDS
+        self._route = None
+        self._solve = ()
 
     def __getattr__(self, name):
         # only reached for attributes not found on the layer: the in-plane model's
@@ -186,7 +190,8 @@ class OutOfPlaneTireModel:
         lay[op.L_CODE] = code
         self._y_old[:] = self._y
         info = op.layer_kernel(self.inner._st, self.inner.output_vector, self._y, self._u, self._x, self._fz,
-                               self._fx0, self._pv, self._fo, lay, self._work, self.output_vector)
+                               self._fx0, self._pv, self._fo, lay, self._work, self.output_vector,
+                               *self._solve_arrays(float(self.inner._st[rs.IN_V])))
         if info != 0:
             self._y[:] = self._y_old
             raise RuntimeError("out-of-plane layer: singular integrator matrix")
@@ -194,6 +199,22 @@ class OutOfPlaneTireModel:
         if code == 0 and lay[op.L_BAD] != 0.0:
             code = int(lay[op.L_BAD])
         return code
+
+    def _solve_arrays(self, speed: float) -> tuple:
+        """(route vector, results, contact positions, per-node output, node angles) of the contact solver at
+        ``speed``, which the layer reads for the solve's node shape (:func:`~tire_fmu.physics.out_of_plane.
+        solved_nodes_kernel`); cached per route (the solver keeps these arrays)."""
+        route = self.inner.road_contact.route_for(speed)
+        if route is not self._route:
+            b = route.solver.kernel_buffers()
+            self._route = route
+            self._solve = (route.rd, b[rs.CX_RES], b[rs.CX_OUT_A], b[rs.CX_OUT_NODE], b[rs.CX_PHI])
+        return self._solve
+
+    @property
+    def footprint_from_solve(self) -> bool:
+        """True when the last step's brush ran on the contact solve's node shape (False: the parabola)."""
+        return bool(self._lay[op.L_NODES] != 0.0)
 
     @property
     def _scale(self) -> float:
@@ -274,8 +295,12 @@ class OutOfPlaneTireModel:
         lay[L_CODE] = code
         y = self._y
         self._y_old[:] = y
+        route = inner.road_contact.route_for(speed)
+        if route is not self._route:
+            self._solve_arrays(speed)
+        rd, res, out_a, out_node, phi = self._solve
         if layer_kernel(inner._st, inner.output_vector, y, self._u, self._x, self._fz, self._fx0, self._pv,
-                        self._fo, lay, self._work, self.output_vector) != 0:
+                        self._fo, lay, self._work, self.output_vector, rd, res, out_a, out_node, phi) != 0:
             y[:] = self._y_old
             raise RuntimeError("out-of-plane layer: singular integrator matrix")
         out = self.output_vector

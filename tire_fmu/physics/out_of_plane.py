@@ -130,9 +130,12 @@ from scipy.optimize import root
 
 from ..parameters.out_of_plane import OutOfPlaneParameters
 from ._jit import LAPACK_GESV, LAPACK_INT, inline_kernel, kernel
+from .contact_kernel import (OUT_PS as _OUT_PS, RESULT_FZ as _RES_FZ, RESULT_LENGTH as _RES_LEN,
+                             RESULT_NA as _RES_NA, RESULT_STATUS as _RES_STATUS, STATUS_SETTLED as _SETTLED)
 from .rigid_ring import C_FZ as _C_FZ, C_K as _C_K, C_LEN as _C_LEN, C_N as _C_N, F_S as _F_S, OMEGA_B as _OMEGA_B
 from .ring_step import (AXLE_VZ as _RS_AXLE_VZ, C as _RS_C, IN_AZ as _RS_IN_AZ, IN_RH as _RS_IN_RH,
-                        IN_TIME as _RS_IN_TIME, IN_V as _RS_IN_V, T as _RS_T, Y as _RS_Y)
+                        IN_TIME as _RS_IN_TIME, IN_V as _RS_IN_V, R_BAND_M as _RS_BAND_M, R_DPHI as _RS_DPHI, R_RE as _RS_RE,
+                        R_ROUTE as _RS_ROUTE, ROUTE_SAMPLED as _RS_SAMPLED, T as _RS_T, Y as _RS_Y)
 
 #: Indices of the state vector (module docstring).
 Y_B, PSI_B, GAM_B, V_Y, R_B, P_B, F_A, F_PHI = range(8)
@@ -484,6 +487,57 @@ def parabolic_nodes_kernel(Fz, a, x_c, x, fz):
 
 
 @kernel
+def solved_nodes_kernel(Fz, length, n, rd, res, out_a, out_node, phi, x, fz):
+    """The contact solve's pressure distribution on the brush's n_b = len(x) nodes, compiled (x [m], fz [N] written).
+
+    Used when the in-plane step's last contact (F_z, length, n nodes) is the compiled solve's (route
+    ``ROUTE_SAMPLED``; the solver's results ``res`` are then that contact's, bit for bit, which a table contact
+    does not match).  Each of the solve's contact nodes (x_i = -R_e phi, band position p is node (p - m) mod N;
+    normal force -p_sigma of ``out_node``) spreads its force evenly over its cell [x_i - dx/2, x_i + dx/2],
+    dx = R_e dphi; the span of the cells from the front node's to the rear node's (a gap in the contact set, as on
+    a cleat, carries no load) is cut into n_b equal segments that take the force of the cells over them (the forces
+    sum to F_z); the segments are then stretched about their pressure centre x_p (kept: the solve's lever) onto the
+    solve's contact length 2a (its edges interpolated; the cells' span is up to one node longer or shorter: F_y
+    grows with a^2).
+
+    Returns:
+        (x_c [m] centre, 2a [m] length of the brush's footprint), or (NaN, 0) with nothing written when the contact
+        is not the solve's.
+    """
+    na = int(n)
+    if (rd[_RS_ROUTE] != _RS_SAMPLED or res[_RES_STATUS] != _SETTLED or res[_RES_NA] != n or res[_RES_FZ] != Fz
+            or res[_RES_LEN] != length or na < 1):
+        return np.nan, 0.0
+    m = int(rd[_RS_BAND_M])
+    N = phi.shape[0]
+    R_e = rd[_RS_RE]
+    dx = R_e * rd[_RS_DPHI]
+    front = -R_e * phi[(out_a[0] - m) % N] + 0.5 * dx
+    rear = -R_e * phi[(out_a[na - 1] - m) % N] - 0.5 * dx
+    nb = x.shape[0]
+    seg = (front - rear) / nb
+    prev = 0.0
+    for k in range(nb):
+        e = front - (k + 1) * seg                        # rear edge of segment k
+        cum = 0.0                                        # the nodes' force ahead of e
+        for i in range(na):
+            top = -R_e * phi[(out_a[i] - m) % N] + 0.5 * dx
+            cum -= out_node[i, _OUT_PS] * min(max((top - e) / dx, 0.0), 1.0)
+        fz[k] = cum - prev
+        x[k] = front - (k + 0.5) * seg
+        prev = cum
+    # onto the solve's contact length (edges interpolated), stretched about the pressure centre x_p (kept)
+    x_p = 0.0
+    for k in range(nb):
+        x_p += fz[k] * x[k]
+    x_p /= prev
+    stretch = length / (front - rear)
+    for k in range(nb):
+        x[k] = x_p + (x[k] - x_p) * stretch
+    return x_p + (0.5 * (front + rear) - x_p) * stretch, length
+
+
+@kernel
 def layer_step_kernel(y, u, x, fz, fx0, pv, dt, h_max, fo):
     """Advance the out-of-plane state y by dt [s] with inputs u held, in n = ceil(dt / h_max) equal substeps of the
     linearly implicit midpoint rule (I - h/2 J) dy = h f(y) (the form of ``rigid_ring.midpoint_kernel``: exact
@@ -520,9 +574,10 @@ def layer_step_kernel(y, u, x, fz, fx0, pv, dt, h_max, fo):
 #: Entries of the layer's work vector (:func:`layer_kernel`): k_tx [N/m^2], R_e [m], 1 in uniform road-height mode,
 #: the substep h [s], the communication step dt [s], the inputs V_y [m/s], camber [rad], yaw rate [rad/s], the
 #: in-plane step's code (0: its outputs finite), the combined-slip factor F_x / F_x^pure (out), 1 + index of the
-#: first non-finite layer output (out; 0: none)
-L_KTX, L_RE, L_UNIFORM, L_H, L_DT, L_VY, L_CAM, L_YAW, L_CODE, L_SCALE, L_BAD = range(11)
-N_LAY = 11
+#: first non-finite layer output (out; 0: none), 1 when the footprint was the contact solve's node shape
+#: (:func:`solved_nodes_kernel`; out; 0: the parabola)
+L_KTX, L_RE, L_UNIFORM, L_H, L_DT, L_VY, L_CAM, L_YAW, L_CODE, L_SCALE, L_BAD, L_NODES = range(12)
+N_LAY = 12
 #: the layer's outputs after the in-plane ones in the output vector (:func:`layer_kernel`)
 N_LAYER_OUT = 6
 #: the low-speed floor [m/s] of the reported slips' denominator: alpha = -atan(V_y / max(|V|, V_LOW)) and
@@ -536,12 +591,14 @@ V_LOW = 1.0
 
 
 @kernel
-def layer_kernel(st, out_in, y, u, x, fz, fx0, pv, fo, lay, work, out):
+def layer_kernel(st, out_in, y, u, x, fz, fx0, pv, fo, lay, work, out, rd, res, out_a, out_node, phi):
     """The out-of-plane layer of one communication step after the in-plane step (``models/out_of_plane.py``), compiled.
 
     Reads the in-plane model's state st (``ring_step``'s layout: the contact at the last grid point, the belt's dz,
-    omega_b and F_s, the axle height) and its outputs out_in; builds the inputs u and the parabolic footprint
-    (x, fz) of the in-plane contact's F_z and length (:func:`parabolic_nodes_kernel`); advances y by dt
+    omega_b and F_s, the axle height) and its outputs out_in; builds the inputs u and the footprint (x, fz): the
+    contact solve's node shape where the last contact is the compiled solve's (:func:`solved_nodes_kernel`, from
+    the route vector rd and the solver's res, out_a, out_node, phi; lay[L_NODES] = 1), else the parabola of the
+    in-plane contact's F_z and length (:func:`parabolic_nodes_kernel`: the flat-road table); advances y by dt
     (:func:`layer_step_kernel`); writes the combined-slip factor lay[L_SCALE] = F_x / F_x^pure in [0, 1] (exactly 1
     within 1e-12 of 1: the rows' lateral contributions cancel there only to rounding, and 1 keeps the in-plane step
     bit-identical); and the outputs (out_in, then F_y, M_x, M_z at the wheel centre, alpha, kappa, the brush's
@@ -570,7 +627,14 @@ def layer_kernel(st, out_in, y, u, x, fz, fx0, pv, fo, lay, work, out):
         u[U_LEN] = length
         u[U_KZ] = abs(K)
         u[U_DX] = length / x.shape[0]
-        parabolic_nodes_kernel(Fz, a, 0.0, x, fz)
+        x_c, length_b = solved_nodes_kernel(Fz, length, n, rd, res, out_a, out_node, phi, x, fz)
+        lay[L_NODES] = 0.0 if np.isnan(x_c) else 1.0
+        if lay[L_NODES] == 0.0:
+            parabolic_nodes_kernel(Fz, a, 0.0, x, fz)
+        else:                                        # the brush on the solve's footprint (its cells' span)
+            u[U_XC] = x_c
+            u[U_LEN] = length_b
+            u[U_DX] = length_b / x.shape[0]
         info = layer_step_kernel(y, u, x, fz, fx0, pv, lay[L_DT], lay[L_H], fo)
         s = 1.0
         if fo[O_FXP] != 0.0:
@@ -585,6 +649,7 @@ def layer_kernel(st, out_in, y, u, x, fz, fx0, pv, fo, lay, work, out):
         info = layer_step_kernel(y, u, x[:0], fz[:0], fx0[:0], pv, lay[L_DT], lay[L_H], fo)
         fo[:] = 0.0
         lay[L_SCALE] = 1.0
+        lay[L_NODES] = 0.0
     no = out_in.shape[0]
     for k in range(no):
         work[k] = out_in[k]
