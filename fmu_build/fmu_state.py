@@ -359,3 +359,59 @@ def decode_state(data: bytes, guid: str, package: str):
     if body.pos != len(payload):
         raise StateFormatError(f"{len(payload) - body.pos} bytes after the payload's value")
     return obj
+
+
+class SlaveStateCalls:
+    """The FMU-state calls of a slave of the native layer (``fmu_build/native/fmi2_python.c``), in this format.
+
+    A snapshot is encoded at once (it cannot change later): ``{"format": STATE_FORMAT, "mode", "last_successful_time",
+    STATE_KEY: inner.get_state()}`` with the build's GUID and package.  A restore that fails leaves the slave as it
+    was (rolled back) and returns fmi2Error with the reason.  Subclasses set :attr:`STATE_FORMAT`, :attr:`STATE_KEY`
+    and the attributes ``guid``, ``package``, ``_state_owner`` (the object with ``get_state``/``set_state``) and the
+    method ``_error(message) -> int``.  Status codes are fmi2Status' (0 OK, 3 Error).
+    """
+
+    STATE_FORMAT = ""
+    STATE_KEY = ""
+
+    def _decoded(self, data: bytes):
+        state = decode_state(data, self.guid, self.package)
+        if not (isinstance(state, dict) and state.get("format") == self.STATE_FORMAT and self.STATE_KEY in state):
+            raise StateFormatError(f"the payload is not a {self.STATE_FORMAT} state")
+        return state
+
+    def get_fmu_state(self, mode: int, last_successful_time: float):
+        """Snapshot of the slave, with the native layer's ``mode`` and last successful time: (status, bytes)."""
+        try:
+            return 0, encode_state({"format": self.STATE_FORMAT, "mode": mode,
+                                    "last_successful_time": last_successful_time,
+                                    self.STATE_KEY: self._state_owner.get_state()}, self.guid, self.package)
+        except StateFormatError as exc:
+            return self._error(f"fmi2GetFMUstate: {exc}"), None
+
+    def set_fmu_state(self, snapshot: bytes):
+        """Restore a snapshot; on failure the slave is left as it was. Returns (status, mode, time)."""
+        try:
+            state = self._decoded(snapshot)
+            mode, when, inner = int(state["mode"]), float(state["last_successful_time"]), state[self.STATE_KEY]
+        except (StateFormatError, KeyError, TypeError, ValueError) as exc:
+            return self._error(f"fmi2SetFMUstate: {exc}"), 0, 0.0
+        owner = self._state_owner
+        before = owner.get_state()
+        try:
+            owner.set_state(inner)
+        except Exception as exc:  # a structurally wrong state of this build: roll back, stay usable
+            owner.set_state(before)
+            return self._error(f"fmi2SetFMUstate: the state does not fit this slave ({type(exc).__name__}: {exc})"), 0, 0.0
+        return 0, mode, when
+
+    def serialize_fmu_state(self, snapshot: bytes):
+        return 0, snapshot
+
+    def deserialize_fmu_state(self, data: bytes):
+        """Check the bytes completely before accepting them as a state: (status, bytes or None)."""
+        try:
+            self._decoded(data)
+        except StateFormatError as exc:
+            return self._error(f"fmi2DeSerializeFMUstate: {exc}"), None
+        return 0, bytes(data)

@@ -18,13 +18,12 @@ from __future__ import annotations
 
 from typing import Any, NamedTuple
 
-from fmu_build.fmu_state import StateFormatError, decode_state, encode_state
+from fmu_build.fmu_state import SlaveStateCalls
 from fmu_build.quarter_car_model import (ERROR, ERROR_MESSAGE_DESCRIPTION, INPUTS, OK, OUTPUTS, PARAMETERS,
                                          QuarterCarModel)
 
 #: The log category of each status (the names of ``fmi2_python.c``'s table, as in ``tire_fmu.interface``).
 _CATEGORY = {0: "logEvents", 1: "logStatusWarning", 2: "logStatusDiscard", 3: "logStatusError", 4: "logStatusFatal"}
-_FORMAT = "QuarterCar"
 
 
 class QcVariable(NamedTuple):
@@ -55,7 +54,7 @@ def fmi_metadata() -> dict[str, dict]:
             for v in variable_table()}
 
 
-class QuarterCarSlave:
+class QuarterCarSlave(SlaveStateCalls):
     """One FMU instance: a :class:`QuarterCarModel` behind value references.
 
     Args:
@@ -63,12 +62,15 @@ class QuarterCarSlave:
         config: the FMU's ``fmu_runtime.json`` (``guid``, ``package``).
     """
 
+    STATE_FORMAT, STATE_KEY = "QuarterCar", "model"
+
     def __init__(self, instance_name: str, config: dict):
         self.instance_name = instance_name
         self.guid = config["guid"]
         self.package = config["package"]
         self.messages: list[tuple[int, str, str]] = []  # drained by the native layer after every call
         self.model = QuarterCarModel(log=self._log)
+        self._state_owner = self.model                  # the FMU state is the model's (SlaveStateCalls)
         self.variables = variable_table()
         self._get = {t: {} for t in ("Real", "Integer", "Boolean", "String")}
         self._set = {t: {} for t in ("Real", "Integer", "Boolean", "String")}
@@ -168,38 +170,6 @@ class QuarterCarSlave:
     def reset(self) -> int:
         self.model.reset()
         return OK
-
-    # ---- FMU state: encoded at once (a snapshot cannot change later), in the documented format -------------------
-    def get_fmu_state(self, mode: int, last_successful_time: float):
-        try:
-            return OK, encode_state({"format": _FORMAT, "mode": mode, "last_successful_time": last_successful_time,
-                                     "model": self.model.get_state()}, self.guid, self.package)
-        except StateFormatError as exc:
-            return self._error(f"fmi2GetFMUstate: {exc}"), None
-
-    def set_fmu_state(self, snapshot: bytes):
-        """Restore a snapshot; on failure the model is left as it was. Returns (status, mode, time)."""
-        try:
-            state = decode_state(snapshot, self.guid, self.package)
-            if not (isinstance(state, dict) and state.get("format") == _FORMAT):
-                raise StateFormatError("the payload is not a QuarterCar state")
-            mode, when, inner = state["mode"], state["last_successful_time"], state["model"]
-            self.model.set_state(inner)              # checks the whole state before changing anything
-        except (StateFormatError, KeyError, TypeError, ValueError) as exc:
-            return self._error(f"fmi2SetFMUstate: {exc}"), 0, 0.0
-        return OK, int(mode), float(when)
-
-    def serialize_fmu_state(self, snapshot: bytes):
-        return OK, snapshot
-
-    def deserialize_fmu_state(self, data: bytes):
-        try:
-            state = decode_state(data, self.guid, self.package)
-            if not (isinstance(state, dict) and state.get("format") == _FORMAT and "model" in state):
-                raise StateFormatError("the payload is not a QuarterCar state")
-        except StateFormatError as exc:
-            return self._error(f"fmi2DeSerializeFMUstate: {exc}"), None
-        return OK, bytes(data)
 
 
 def create_slave(instance_name: str, resources: str, config: dict, logging_on: bool) -> Any:

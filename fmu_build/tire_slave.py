@@ -17,7 +17,7 @@ from __future__ import annotations
 
 from typing import Any
 
-from fmu_build.fmu_state import StateFormatError, decode_state, encode_state
+from fmu_build.fmu_state import SlaveStateCalls
 from tire_fmu.interface import ERROR, LOG_CATEGORY_OF_STATUS, OK, Variable, all_variables
 from tire_fmu.models.instance import TireInstance
 from tire_fmu.parameters import DEFAULT_SET, load_parameter_set
@@ -43,13 +43,15 @@ def fmi_metadata() -> dict[str, dict]:
             for v in all_variables().values()}
 
 
-class TireSlave:
+class TireSlave(SlaveStateCalls):
     """One FMU instance: a :class:`TireInstance` behind value references (protocol of ``fmi2_python.c``).
 
     Args:
         instance_name: FMI instance name (used in messages).
         config: the FMU's ``fmu_runtime.json`` (``guid``, ``package``, ``model``, ``parameter_set``).
     """
+
+    STATE_FORMAT, STATE_KEY = "TireRing", "instance"
 
     def __init__(self, instance_name: str, config: dict):
         self.instance_name = instance_name
@@ -58,6 +60,7 @@ class TireSlave:
         self.messages: list[tuple[int, str, str]] = []  # drained by the native layer after every call
         self.instance = TireInstance(config.get("model", "coupled"), log=self._log,
                                      parameter_set=config.get("parameter_set", DEFAULT_SET), start_keeps_set=True)
+        self._state_owner = self.instance               # the FMU state is the instance's (SlaveStateCalls)
         self.variables = variable_table(self.instance.base_set)
         # vr -> name per FMI type and direction, for the checks and the fast paths below
         self._get = {t: {} for t in ("Real", "Integer", "Boolean", "String")}
@@ -189,42 +192,6 @@ class TireSlave:
     def reset(self) -> int:
         self.instance.reset()
         return OK
-
-    # ---- FMU state: encoded at once (a snapshot cannot change later), in the documented format -------------------
-    def get_fmu_state(self, mode: int, last_successful_time: float):
-        """Snapshot of the instance, with the native layer's ``mode`` and last successful time."""
-        try:
-            return OK, encode_state({"format": "TireRing", "mode": mode, "last_successful_time": last_successful_time,
-                                     "instance": self.instance.get_state()}, self.guid, self.package)
-        except StateFormatError as exc:
-            return self._error(f"fmi2GetFMUstate: {exc}"), None
-
-    def set_fmu_state(self, snapshot: bytes):
-        """Restore a snapshot; on failure the instance is left as it was. Returns (status, mode, time)."""
-        try:
-            state = decode_state(snapshot, self.guid, self.package)
-            mode, when, inner = state["mode"], state["last_successful_time"], state["instance"]
-        except (StateFormatError, KeyError, TypeError) as exc:
-            return self._error(f"fmi2SetFMUstate: {exc}"), 0, 0.0
-        before = self.instance.get_state()
-        try:
-            self.instance.set_state(inner)
-        except Exception as exc:  # a structurally wrong state of this build: roll back, stay usable
-            self.instance.set_state(before)
-            return self._error(f"fmi2SetFMUstate: the state does not fit this instance ({type(exc).__name__}: {exc})"), 0, 0.0
-        return OK, int(mode), float(when)
-
-    def serialize_fmu_state(self, snapshot: bytes):
-        return OK, snapshot
-
-    def deserialize_fmu_state(self, data: bytes):
-        try:
-            state = decode_state(data, self.guid, self.package)
-            if not (isinstance(state, dict) and state.get("format") == "TireRing" and "instance" in state):
-                raise StateFormatError("the payload is not a TireRing instance state")
-        except StateFormatError as exc:
-            return self._error(f"fmi2DeSerializeFMUstate: {exc}"), None
-        return OK, bytes(data)
 
 
 def create_slave(instance_name: str, resources: str, config: dict, logging_on: bool) -> Any:
