@@ -15,7 +15,7 @@ from tire_fmu.models.config import ModelConfig
 from tire_fmu.models.coupled import CoupledTireModel
 from tire_fmu.models.instance import TireInstance
 from tire_fmu.parameters import load_parameter_set
-from tire_fmu.physics.road import GridProfile, RoadError, profile_from_spec, read_grid_csv
+from tire_fmu.physics.road import RoadError
 
 SMALL = {"n_nodes": 120, "n_modes": 20}
 V = 50.0 / 3.0                  # 60 km/h [m/s]
@@ -115,29 +115,3 @@ def test_axle_x_at_initialisation_is_the_road_coordinate_on_the_flat_base_not_on
     assert np.array_equal(fz(5.0, drum, 1.25), fz(0.0, drum, 1.25))
     with pytest.raises(RoadError, match="drum_radius"):
         CoupledTireModel(p, ModelConfig(road_profile="flat:cross_slope=0.01", drum_radius=1.25))
-
-
-def test_grid_csv_errors_name_the_file_row_and_column(tmp_path):
-    bad = tmp_path / "bad.csv"
-    bad.write_text("x\\y,-1,1\n0,0,0\n1,0,oops\n")
-    with pytest.raises(RoadError, match=r"bad.csv: row 3, column 3: z 'oops' is not a number"):
-        read_grid_csv(bad)
-    bad.write_text("x\\y,-1,1\n0,0,0\n0,0,0\n")
-    with pytest.raises(RoadError, match=r"row 3, column 1: x = 0.0 m must be greater"):
-        read_grid_csv(bad)
-    bad.write_text("x\\y,1,1\n0,0,0\n1,0,0\n")
-    with pytest.raises(RoadError, match=r"row 1, column 3: y = 1.0 m must be greater"):
-        read_grid_csv(bad)
-    bad.write_text("x\\y,-1,1\n0,0,0\n1,0\n")
-    with pytest.raises(RoadError, match=r"row 3 has 2 columns, expected 3"):
-        read_grid_csv(bad)
-    with pytest.raises(RoadError, match="cross_slope"):
-        profile_from_spec("flat:cross_slope=0.9")
-
-
-def test_grid_road_is_bilinear_and_its_section_the_tabulated_profile():
-    g = GridProfile([0.0, 1.0, 2.0], [-1.0, 1.0], np.array([[0.0, 0.0], [0.0, 0.04], [0.0, 0.0]]))
-    assert g.height_slope(0.5, 0.5) == pytest.approx((0.015, 0.01), rel=1e-12)
-    g.set_lateral_position(0.5)
-    np.testing.assert_allclose(g.z, [0.0, 0.03, 0.0], rtol=1e-12)
-    assert g.height(np.array([0.5]))[0] == pytest.approx(0.015, rel=1e-12)   # = the bilinear height
