@@ -179,11 +179,6 @@ class QuarterCarModel:
         """Back to the instantiated state with the start values, as after construction (fmi2Reset)."""
         self.__init__(self._log)
 
-    @property
-    def wants_to_terminate(self) -> bool:
-        """True once the instance is in error (a failed step or initialisation): fmi2Terminated."""
-        return self._mode == "failed"
-
     def terminate(self):
         pass
 

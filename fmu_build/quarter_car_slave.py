@@ -160,9 +160,6 @@ class QuarterCarSlave(SlaveStateCalls):
     def do_step(self, current_time: float, step_size: float, no_set_prior: bool) -> int:
         return self.model.do_step(current_time, step_size)
 
-    def wants_to_terminate(self) -> bool:
-        return self.model.wants_to_terminate
-
     def terminate(self) -> int:
         self.model.terminate()
         return OK

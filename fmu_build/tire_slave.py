@@ -182,9 +182,6 @@ class TireSlave(SlaveStateCalls):
     def do_step(self, current_time: float, step_size: float, no_set_prior: bool) -> int:
         return self.instance.do_step(current_time, step_size)
 
-    def wants_to_terminate(self) -> bool:
-        return self.instance.wants_to_terminate
-
     def terminate(self) -> int:
         self.instance.terminate()
         return OK

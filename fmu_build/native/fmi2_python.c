@@ -25,7 +25,7 @@
  *   get_real(vrs) -> (int, values)        (also get_integer, get_boolean, get_string)
  *   setup_experiment(start, stop_or_None, tolerance_or_None) -> int
  *   enter_initialization_mode() / exit_initialization_mode() / terminate() / reset() -> int
- *   do_step(t, h, no_set_prior_state) -> int;  wants_to_terminate() -> bool (after a Discard)
+ *   do_step(t, h, no_set_prior_state) -> int (never fmi2Discard)
  *   get_fmu_state(mode, last_time) -> (int, snapshot);  set_fmu_state(snapshot) -> (int, mode, last_time)
  *   serialize_fmu_state(snapshot) -> (int, bytes);  deserialize_fmu_state(bytes) -> (int, snapshot)
  *   messages: a list of (status, category or None, text) the layer drains after every call.
@@ -688,15 +688,10 @@ fmi2Status fmi2DoStep(fmi2Component c, fmi2Real currentCommunicationPoint, fmi2R
         drain(in);
         if (s <= fmi2Warning) {
             in->last_successful_time = currentCommunicationPoint + communicationStepSize;
-        } else if (s == fmi2Discard) {
-            /* The tire slave never discards a step (a bad input is fmi2Error: fmpy's simulate_fmu would retry a
-             * Discard for ever); kept for a slave that does: a retry unless it says it cannot continue. */
-            PyObject *w = call(in, NULL, "wants_to_terminate", NULL);
-            int terminate = w ? py.PyObject_IsTrue(w) : 1;
-            if (!w) py.PyErr_Clear();
-            decref(w);
-            in->state = terminate ? S_STEP_FAILED : S_STEP_COMPLETE;
-        } else if (s == fmi2Error) {
+        } else if (s == fmi2Discard || s == fmi2Error) {
+            /* The slaves never discard a step (a bad input is fmi2Error: fmpy's simulate_fmu would retry a Discard
+             * for ever); a Discard would be a protocol violation, reported as the error it stands for. */
+            s = fmi2Error;
             in->state = S_ERROR, in->refusals = 0;
         } else if (s == fmi2Fatal) {
             in->state = S_FATAL;

@@ -247,11 +247,6 @@ class TireInstance:
         """Back to the instantiated state with the start values, as after construction (fmi2Reset)."""
         self.__init__(self.model_name, self._log, self.base_set, self.start_keeps_set)
 
-    @property
-    def wants_to_terminate(self) -> bool:
-        """True once the instance is in error (a failed step or initialisation): fmi2Terminated."""
-        return self.mode == "failed"
-
     def terminate(self) -> None:
         pass
 
