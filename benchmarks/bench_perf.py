@@ -53,7 +53,7 @@ def rough_sequence(n: int = 400):
     """(params, loaded radius, road heights per solve (n, nb), z_max) of the rough-road contact sequence."""
     from tire_fmu.parameters import load_parameter_set
     from tire_fmu.physics.contact import ContactSolver
-    from tire_fmu.physics.road import Road, profile_from_spec
+    from tire_fmu.roads.profiles import Road, profile_from_spec
 
     p = load_parameter_set()
     s = ContactSolver(p)

@@ -6,7 +6,7 @@ Both FMUs are assembled here the same way (:func:`build_fmu`, :data:`MODELS`):
   installed): the project's FMI 2.0 layer (``native/fmi2_python.c``), compiled with the host's C compiler; it
   embeds no Python and links no libpython (it finds the C API at run time);
 - ``resources/<prefix>_<hash>/``: the code the model runs, renamed per build so that two different builds can
-  share a process -- for TireRing the parts of ``tire_fmu`` it runs (interface, parameters, physics, models),
+  share a process -- for TireRing the parts of ``tire_fmu`` it runs (interface, parameters, numerics, roads, physics, models),
   for QuarterCar ``quarter_car_model.py`` -- plus the adapter (``tire_slave.py`` or ``quarter_car_slave.py``,
   as ``fmu_slave.py``) and the state format (``fmu_state.py``), their absolute imports made relative;
   ``resources/fmu_bootstrap.py`` and ``resources/fmu_runtime.json`` (GUID, package, host requirements, and for
@@ -56,7 +56,7 @@ WARM_KERNELS = HERE / "warm_kernels.py"
 
 #: Where the FMU carries its compile cache (under resources/), and the module of the package that seeds from it.
 CARRIED_CACHE = "numba_cache"
-SEED_MODULE = "physics._jit"
+SEED_MODULE = "numerics._jit"
 
 
 @dataclass(frozen=True)
@@ -68,7 +68,7 @@ class ModelSpec:
         slave: the adapter of the native layer's slave protocol, embedded as ``<package>/fmu_slave.py``.
         files: other files embedded beside the adapter.
         packages: (package, parts of it embedded in the renamed package).  The FMU carries only what it runs:
-            for TireRing the interface, the parameter sets, the physics and the models -- not the scenarios,
+            for TireRing the interface, the parameter sets, the numerics, the roads, the physics and the models -- not the scenarios,
             studies, UQ, CLI or plots -- and only these parts feed the source hash.
         prefix: the embedded package is ``<prefix>_<hash of its code>``.
         requires: the Python packages the FMU needs in the host's environment (checked at fmi2Instantiate, with
@@ -90,7 +90,7 @@ HOST_REQUIREMENTS = ("numpy>=1.24", "scipy>=1.10", "numba>=0.60")
 
 MODELS = {
     "TireRing": ModelSpec(HERE / "tire_ring_description.py", HERE / "tire_slave.py", (HERE / "fmu_state.py",),
-                          (("tire_fmu", ("__init__.py", "interface.py", "parameters", "physics", "models")),),
+                          (("tire_fmu", ("__init__.py", "interface.py", "parameters", "numerics", "roads", "physics", "models")),),
                           "tire_fmu", HOST_REQUIREMENTS, kernels=True),
     # the quarter car's discretisation is scipy.linalg.expm on numpy arrays; fmu_state.py needs numpy
     "QuarterCar": ModelSpec(HERE / "quarter_car_description.py", HERE / "quarter_car_slave.py",
@@ -188,7 +188,7 @@ def _carried_compile_cache(entries: dict[str, bytes], runtime: dict, quiet: bool
     """The archive entries ``resources/numba_cache/<digest>/*`` of the FMU's package, compiled by
     :mod:`fmu_build.warm_kernels` in a subprocess on the staged resources (an empty temporary cache root).
 
-    The result is kept in ``<numba cache root>/carried/<key>/`` (:func:`tire_fmu.physics._jit.cache_root`), keyed
+    The result is kept in ``<numba cache root>/carried/<key>/`` (:func:`tire_fmu.numerics._jit.cache_root`), keyed
     by the staged code, the warm-up and :func:`_compile_host`: rebuilding the same sources on the same host reuses
     it (the warm-up compiles every kernel: 35-97 s on the 2-core build machine) and gives the same bytes.  The
     warm-up runs on the default parameter set whatever the build's set: kernels are specialised on argument types,
@@ -198,7 +198,7 @@ def _carried_compile_cache(entries: dict[str, bytes], runtime: dict, quiet: bool
         BuildError: the warm-up failed (its output is in the message); the build then carries no cache.
     """
     from tire_fmu.parameters import DEFAULT_SET
-    from tire_fmu.physics._jit import cache_root
+    from tire_fmu.numerics._jit import cache_root
 
     staged = {name: data for name, data in entries.items() if name.startswith("resources/")}
     staged["resources/fmu_runtime.json"] = _runtime_json({**runtime, "guid": "", "parameter_set": DEFAULT_SET})

@@ -7,7 +7,7 @@ instance is driven through :data:`SCENARIOS` -- initialisation and steps on each
 interface offers -- so that every specialisation of every kernel a master can reach is compiled and written to the
 cache (numba compiles one specialisation per argument-type signature, and each route of the model calls the
 kernels with its own).  The build then carries that cache in the FMU (``resources/numba_cache/``), and the
-bootstrap seeds the user's cache from it (:func:`tire_fmu.physics._jit.seed_cache`).
+bootstrap seeds the user's cache from it (:func:`tire_fmu.numerics._jit.seed_cache`).
 
 Reproducible bytes: the order of the scenarios is fixed (numba numbers the specialisations of a function, and
 the unique names in their code, in the order they are compiled), the build runs this with ``PYTHONHASHSEED=0``,

@@ -4,9 +4,9 @@ Every ``import`` / ``from ... import`` of ``tire_fmu`` modules is read from the 
 functions), resolved to a module, and checked:
 
 - no import cycle between modules;
-- the layers import only downwards: interface/parameters -> physics -> models -> simulation -> scenarios ->
+- the layers import only downwards: interface/parameters/numerics -> roads -> physics -> models -> simulation -> scenarios ->
   studies -> cli (``uq`` and ``ring3d`` are libraries that know nothing of tires' FMUs or scenarios);
-- the part the FMU embeds (interface, parameters, physics, models) imports nothing else of the package;
+- the part the FMU embeds (interface, parameters, numerics, roads, physics, models) imports nothing else of the package;
 - no module imports a private name (``_x``) of another module;
 - no function of ``tire_fmu`` or ``fmu_build`` is longer than 80 lines (decorators, docstring and body).
 
@@ -23,9 +23,9 @@ PACKAGE = Path(__file__).resolve().parents[1] / "tire_fmu"
 #: Layer of each top-level part; a module may import its own layer and lower ones only.  The package's
 #: ``__init__`` is at the models' layer: its public ``axle_height_for_load`` runs the model instance (imported
 #: inside the function, so ``import tire_fmu`` loads no numerical code); no module below it imports it.
-LAYERS = {"__init__": 2, "interface": 0, "parameters": 0, "uq": 0, "physics": 1, "ring3d": 1, "models": 2,
-          "simulation": 3, "scenarios": 4, "studies": 5, "cli": 6}
-EMBEDDED = {"__init__", "interface", "parameters", "physics", "models"}
+LAYERS = {"__init__": 3, "interface": 0, "parameters": 0, "uq": 0, "numerics": 0, "roads": 1, "physics": 2,
+          "ring3d": 2, "models": 3, "simulation": 4, "scenarios": 5, "studies": 6, "cli": 7}
+EMBEDDED = {"__init__", "interface", "parameters", "numerics", "roads", "physics", "models"}
 
 
 def _modules() -> dict[str, Path]:
@@ -126,6 +126,9 @@ def test_libraries_know_nothing_of_the_tire():
            if _part(m) == "uq" and _part(t) != "uq"]
     bad += [f"{m} -> {t}" for m, imps in graph.items() for t, _ in imps
             if _part(m) == "ring3d" and _part(t) not in ("ring3d", "parameters")]
+    # the road layer is surfaces only (the guide's one-way flow road -> contact -> ...): no tire in it
+    bad += [f"{m} -> {t}" for m, imps in graph.items() for t, _ in imps
+            if _part(m) in ("roads", "numerics") and _part(t) not in ("roads", "numerics")]
     assert bad == []
 
 

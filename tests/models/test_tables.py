@@ -6,7 +6,7 @@ import pytest
 from tire_fmu.models.coupled import n1_stiffness_increment
 from tire_fmu.models.tables import TABLE_SPACING, FlatTable, quantised_speed, shared_table
 from tire_fmu.physics.contact import ContactSolver
-from tire_fmu.physics.road import Road
+from tire_fmu.roads.profiles import Road
 
 
 def test_table_interpolates_exact_solves_and_is_history_free(params):

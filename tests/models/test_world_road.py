@@ -15,7 +15,7 @@ from tire_fmu.models.config import ModelConfig
 from tire_fmu.models.coupled import CoupledTireModel
 from tire_fmu.models.instance import TireInstance
 from tire_fmu.parameters import load_parameter_set
-from tire_fmu.physics.road import RoadError
+from tire_fmu.roads.profiles import RoadError
 
 SMALL = {"n_nodes": 120, "n_modes": 20}
 V = 50.0 / 3.0                  # 60 km/h [m/s]

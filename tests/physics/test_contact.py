@@ -3,7 +3,7 @@ import pytest
 from scipy.optimize import brentq
 
 from tire_fmu.physics.contact import ContactSolver
-from tire_fmu.physics.road import RectangularCleat, Road
+from tire_fmu.roads.profiles import RectangularCleat, Road
 
 # Table 3.2: thesis simulated deflections (mm) at 50 % / 80 % of the test loads, measured stiffness
 LOADS = [3077.0, 5128.0, 7179.0]
@@ -119,7 +119,7 @@ def test_tread_offset_lambda_R_raises_force(params):
 
 
 def test_warm_state_restores_bit_identical_solves_on_a_rough_road(params):
-    from tire_fmu.physics.road import profile_from_spec
+    from tire_fmu.roads.profiles import profile_from_spec
 
     R_l = params.R + params.h0 - 0.018
     road = Road(profile_from_spec("random:rms=0.004,seed=1,length=50"))

@@ -3,7 +3,7 @@
 import numpy as np
 from scipy.linalg import lu_factor as scipy_lu_factor
 
-from tire_fmu.physics._jit import LAPACK_INT
+from tire_fmu.numerics._jit import LAPACK_INT
 from tire_fmu.physics.contact import ContactSolver
 from tire_fmu.physics.contact_newton import (
     PIVOT_BASE,

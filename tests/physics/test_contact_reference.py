@@ -16,7 +16,7 @@ import numpy as np
 
 from tire_fmu.parameters import load_parameter_set
 from tire_fmu.physics.contact import ContactSolver
-from tire_fmu.physics.road import RectangularCleat, Road, profile_from_spec
+from tire_fmu.roads.profiles import RectangularCleat, Road, profile_from_spec
 
 DATA = Path(__file__).parent / "data" / "contact_reference.json"
 

@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from tire_fmu.physics.road import GridProfile, RoadError, cross_slope_at, profile_from_spec, read_grid_csv
+from tire_fmu.roads.profiles import GridProfile, RoadError, cross_slope_at, profile_from_spec, read_grid_csv
 
 
 def test_grid_csv_errors_name_the_file_row_and_column(tmp_path):

@@ -28,7 +28,7 @@ def _copy_package(dest: Path, name: str) -> None:
     target = dest / name
     target.mkdir(parents=True)
     shutil.copy2(src / "__init__.py", target / "__init__.py")
-    for part in ("interface.py", "parameters", "physics"):
+    for part in ("interface.py", "parameters", "numerics", "roads", "physics"):
         if (src / part).is_dir():
             shutil.copytree(src / part, target / part, ignore=shutil.ignore_patterns("__pycache__"))
         else:
@@ -67,7 +67,7 @@ def test_a_moved_package_loads_the_compiled_kernels_and_a_renamed_one_compiles_i
 # ---- seeding the cache from the one an FMU carries (issue 21: first use fast) ------------------------------------
 def _carried(tmp_path: Path) -> Path:
     """A carried cache for this package's digest: two functions, one with two specialisations."""
-    from tire_fmu.physics import _jit
+    from tire_fmu.numerics import _jit
 
     carried = tmp_path / "numba_cache"
     folder = carried / _jit.package_digest()
@@ -80,7 +80,7 @@ def _carried(tmp_path: Path) -> Path:
 
 
 def test_seed_cache_copies_missing_entries_and_keeps_the_users_own(tmp_path, monkeypatch):
-    from tire_fmu.physics import _jit
+    from tire_fmu.numerics import _jit
 
     carried = _carried(tmp_path)
     monkeypatch.setenv("TIRE_FMU_NUMBA_CACHE", str(tmp_path / "root"))
@@ -96,7 +96,7 @@ def test_seed_cache_copies_missing_entries_and_keeps_the_users_own(tmp_path, mon
 
 
 def test_seed_cache_of_another_build_or_into_an_unwritable_root_does_nothing(tmp_path, monkeypatch):
-    from tire_fmu.physics import _jit
+    from tire_fmu.numerics import _jit
 
     carried = _carried(tmp_path)
     (tmp_path / "file").write_text("not a folder")

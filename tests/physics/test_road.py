@@ -1,7 +1,7 @@
 import numpy as np
 import pytest
 
-from tire_fmu.physics.road import (RectangularCleat, Road, RoadError, Step, TabulatedProfile, TrapezoidalCleat,
+from tire_fmu.roads.profiles import (RectangularCleat, Road, RoadError, Step, TabulatedProfile, TrapezoidalCleat,
                            HalfRoundCleat, Pothole, profile_from_spec)
 
 
@@ -113,7 +113,7 @@ def test_random_road_segment_means_across_the_period_seam():
     # a footprint over road coordinate 0 of a periodic road: its rear segments wrap to the profile's end.  The
     # compiled mean (which bisects for the wrapped points instead of hunting through the whole profile) equals the
     # 8-point Gauss rule of Profile.mean_height on np.interp of the wrapped coordinates, bit for bit
-    from tire_fmu.physics.road import Profile
+    from tire_fmu.roads.profiles import Profile
     p = profile_from_spec("random:rms=0.004,seed=1,length=200,spacing=0.002")
     x = np.linspace(0.27, -0.27, 101)                 # front to rear, as the contact band orders its nodes
     for s_centre in (0.05, 0.0, 199.9, 1e-3):

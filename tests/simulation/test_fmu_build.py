@@ -103,7 +103,7 @@ def test_archive_layout(tire_fmu_path):
         assert not [n for n in names if "__pycache__" in n or n.endswith(".pyc")]
         assert not [n for n in names if n.startswith("resources/tire_fmu/") or "pythonfmu" in n]
         # the compile cache of this very package (issue 21): one folder, named by the digest its _jit computes
-        assert runtime["compile_cache"] == {"path": "numba_cache", "module": "physics._jit"}
+        assert runtime["compile_cache"] == {"path": "numba_cache", "module": "numerics._jit"}
         carried = [n for n in names if n.startswith("resources/numba_cache/")]
         digests = {n.split("/")[2] for n in carried}
         assert len(digests) == 1 and digests == {_kernel_digest(zf, package)}
@@ -116,11 +116,11 @@ def test_archive_layout(tire_fmu_path):
 
 def _kernel_digest(zf: zipfile.ZipFile, package: str) -> str:
     """The cache digest the FMU's package computes (``_jit._kernel_hash`` of its kernel files and its name)."""
-    from tire_fmu.physics._jit import KERNEL_FILES
+    from tire_fmu.numerics._jit import KERNEL_FILES
 
-    digest = hashlib.sha256(f"{package}.physics".encode() + b"\0")
+    digest = hashlib.sha256(package.encode() + b"\0")
     for name in KERNEL_FILES:
-        digest.update(name.encode() + b"\0" + zf.read(f"resources/{package}/physics/{name}") + b"\0")
+        digest.update(name.encode() + b"\0" + zf.read(f"resources/{package}/{name}") + b"\0")
     return digest.hexdigest()[:20]
 
 

@@ -21,8 +21,8 @@ class ModelConfig:
     """Configuration of :class:`~tire_fmu.models.coupled.CoupledTireModel`.
 
     Attributes:
-        road_profile: obstacle profile along the road (see :func:`tire_fmu.physics.road.profile_from_spec`), or a
-            :class:`~tire_fmu.physics.road.Profile`.
+        road_profile: obstacle profile along the road (see :func:`tire_fmu.roads.profiles.profile_from_spec`), or a
+            :class:`~tire_fmu.roads.profiles.Profile`.
         rro_profile: radial run-out of the tread (see :mod:`tire_fmu.physics.runout`); '' for a uniform tire.
         drum_radius: drum radius of a rig [m]; 0 = flat road.
         internal_step: integrator step h [s], 1e-5..5e-3.

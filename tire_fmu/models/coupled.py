@@ -101,7 +101,7 @@ from . import statics
 from .config import ModelConfig
 from .integrator import GridState, MidpointIntegrator
 from .modes import free_rim_matrix, modes_of
-from ..physics.road import cross_slope_at, varies_across
+from ..roads.profiles import cross_slope_at, varies_across
 from .road_contact import PreviewRoad, RoadContact
 
 _INPUT_NAMES = ("road_height", "axle_x", "axle_z", "speed", "drive_torque")
@@ -193,7 +193,7 @@ class CoupledTireModel:
 
     @property
     def road(self):
-        """The road: base surface (flat or drum) and obstacle profile (:class:`tire_fmu.physics.road.Road`)."""
+        """The road: base surface (flat or drum) and obstacle profile (:class:`tire_fmu.roads.profiles.Road`)."""
         return self.road_contact.road
 
     @property

@@ -42,7 +42,7 @@ from typing import Any, Callable
 from ..interface import (CONFIG, ERROR, INPUTS, MAX_STEP, MIN_STEP, MODEL_CONFIG_NAMES, OK, OUTPUTS, WARNING,
                          TIME_TOLERANCE, ModelInputError, Variable, all_variables)
 from ..parameters import BUILTIN_SETS, DEFAULT_SET, PARAMETER_SPECS, ParameterError, load_parameter_set
-from ..physics.road import varies_across
+from ..roads.profiles import varies_across
 from .config import ModelConfig
 from .registry import DEFAULT_MODEL, create_model
 

@@ -21,7 +21,7 @@ from ..parameters import TireParameters
 from ..physics.contact import ContactSolver
 from ..physics.rigid_ring import ContactForces
 from ..physics import ring_step as rs
-from ..physics.road import (GAUSS8, FlatProfile, GridProfile, Pothole, Profile, RandomProfile, RectangularCleat, Road,
+from ..roads.profiles import (GAUSS8, FlatProfile, GridProfile, Pothole, Profile, RandomProfile, RectangularCleat, Road,
                             RoadError, Step, TabulatedProfile, piecewise_linear_mean, profile_from_spec, varies_across)
 from .config import ModelConfig
 from .tables import FlatTable, quantised_speed, shared_table

@@ -25,7 +25,7 @@ from ..physics.contact import ContactSolver
 from ..physics.flexible_ring import RingCompliance
 from ..physics.rigid_ring import ContactForces
 from ..physics.ring_step import N_TAB, table_lookup
-from ..physics.road import Road
+from ..roads.profiles import Road
 
 SPEED_QUANTUM = 0.05        # m/s: the ring compliance is evaluated at the speed rounded to this step
 TABLE_SPACING = 2.5e-5      # m: grid of the flat-road contact table (linear interpolation)

@@ -54,7 +54,7 @@ from typing import Callable
 
 import numpy as np
 
-from ._jit import LAPACK_INT
+from ..numerics._jit import LAPACK_INT
 from .contact_kernel import (ACTIVE_SET_MAX_ITER, KEY_POS, N_KEY, N_RESULTS, N_STATE, OUT_B, OUT_FN, OUT_FT, OUT_PS,
                              OUT_PT, OUT_U,
                              RESULT_DETAIL, RESULT_FX, RESULT_FZ, RESULT_GAP, RESULT_ITERATIONS, RESULT_LENGTH,

@@ -15,7 +15,7 @@ import math
 
 import numpy as np
 
-from ._jit import inline_kernel, kernel
+from ..numerics._jit import inline_kernel, kernel
 from .contact_newton import (CONVERGED, NEWTON_TOL, NOT_CONVERGED, border_factors, newton_on_set,
                              prefix_factors_valid)
 from .tread import node_forces, node_jacobian

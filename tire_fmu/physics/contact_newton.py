@@ -25,7 +25,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from ._jit import LAPACK_GETRF, LAPACK_INT, kernel
+from ..numerics._jit import LAPACK_GETRF, LAPACK_INT, kernel
 from .flexible_ring import RingCompliance
 from .tread import Tread, TreadGeometry, node_forces, node_jacobian
 

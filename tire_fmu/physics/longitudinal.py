@@ -53,7 +53,7 @@ from __future__ import annotations
 import math
 from typing import NamedTuple
 
-from ._jit import kernel
+from ..numerics._jit import kernel
 
 #: Belt surface speed [m/s] below which the hysteresis moment fades out (tanh regularisation at standstill).
 V_RR = 0.1

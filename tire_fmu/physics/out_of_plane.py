@@ -129,7 +129,7 @@ import numpy as np
 from scipy.optimize import root
 
 from ..parameters.out_of_plane import OutOfPlaneParameters
-from ._jit import LAPACK_GESV, LAPACK_INT, inline_kernel, kernel
+from ..numerics._jit import LAPACK_GESV, LAPACK_INT, inline_kernel, kernel
 from .contact_kernel import (OUT_PS as _OUT_PS, RESULT_FZ as _RES_FZ, RESULT_LENGTH as _RES_LEN,
                              RESULT_NA as _RES_NA, RESULT_STATUS as _RES_STATUS, STATUS_SETTLED as _SETTLED)
 from .rigid_ring import C_FZ as _C_FZ, C_K as _C_K, C_LEN as _C_LEN, C_N as _C_N, F_S as _F_S, OMEGA_B as _OMEGA_B

@@ -30,7 +30,7 @@ import numpy as np
 from scipy.optimize import brentq
 
 from ..parameters import TireParameters
-from ._jit import LAPACK_GESV, LAPACK_INT, kernel
+from ..numerics._jit import LAPACK_GESV, LAPACK_INT, kernel
 from .longitudinal import (RollingResistance, brush_kernel, brush_linear_force, friction_kernel, friction_limit,
                            rolling_resistance_kernel, rolling_resistance_moment)
 

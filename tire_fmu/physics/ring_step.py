@@ -7,7 +7,7 @@ GIL released, cached, see :mod:`._jit`).  The contact forces of each grid interv
 
 - from the flat-road table (:func:`table_lookup`, the linear interpolation of
   :class:`tire_fmu.models.tables.FlatTable`) when the footprint sees a level road: no obstacle in the candidate
-  band (:func:`tire_fmu.physics.road.region_level`, the predicate of ``Profile.constant_on``), no run-out, the
+  band (:func:`tire_fmu.roads.profiles.region_level`, the predicate of ``Profile.constant_on``), no run-out, the
   table enabled -- the route of ``RoadContact.contact``, decided here with the same arithmetic;
 - on a sampled road (flat or drum base with a tabulated or random profile, a rectangular cleat, a pothole or a
   step, :data:`ROUTE_SAMPLED`) and with radial run-out, from the compiled contact solve
@@ -38,13 +38,13 @@ import math
 
 import numpy as np
 
-from ._jit import inline_kernel, kernel
+from ..numerics._jit import inline_kernel, kernel
 from .contact_kernel import (RESULT_FX, RESULT_FZ, RESULT_LENGTH, RESULT_MY, RESULT_NA, RESULT_STATUS, STATE_HAS_WARM,
                              STATUS_CLEAR, STATUS_SETTLED, band_half_width, solve_kernel)
 from .rigid_ring import (C_FZ, C_LEN, C_N, N_CONTACT, N_PARAMS, N_STATES, P_MU, VX, VZ, combined_tread_force_kernel,
                          midpoint_kernel,
                          project_kernel, rim_loads_kernel, ring_rhs_kernel)
-from .road import box_height, box_mean, interp_mean, interp_point, region_level, remainder, step_height, step_mean
+from ..roads.profiles import box_height, box_mean, interp_mean, interp_point, region_level, remainder, step_height, step_mean
 
 # ---- the state vector st --------------------------------------------------------------------------------------
 #: last grid point: time [s], road coordinate under the axle [m], rim rotation angle [rad]; the point before
@@ -101,7 +101,7 @@ N_ROUTE = 18
 #: a box or a step, run-out)
 ROUTE_CALLER, ROUTE_LEVEL, ROUTE_SAMPLED = 0.0, 1.0, 2.0
 #: the profile of a sampled route: flat (no profile), tabulated, random (tabulated and periodic), a box
-#: (rectangular cleat, pothole: :func:`tire_fmu.physics.road.box_mean`), a step (:func:`.road.step_mean`)
+#: (rectangular cleat, pothole: :func:`tire_fmu.roads.profiles.box_mean`), a step (:func:`.road.step_mean`)
 PROFILE_FLAT, PROFILE_TABULATED, PROFILE_RANDOM, PROFILE_BOX, PROFILE_STEP = 0.0, 1.0, 2.0, 3.0, 4.0
 
 # ---- the contact arrays cx of one solver (a tuple) ------------------------------------------------------------

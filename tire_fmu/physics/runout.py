@@ -40,7 +40,7 @@ import numpy as np
 from scipy.interpolate import CubicSpline
 from scipy.optimize import brentq
 
-from .csvdata import read_numeric_csv
+from ..numerics.csvdata import read_numeric_csv
 
 DENSE = 8192  # samples per revolution used to measure the peak-to-peak of a profile
 

@@ -25,7 +25,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from ._jit import kernel
+from ..numerics._jit import kernel
 
 
 class TreadGeometry(NamedTuple):

@@ -1,6 +1,6 @@
 """Compilation of the contact kernels with numba, and a compile cache that survives FMU reloads.
 
-The kernels (:mod:`.tread`, :mod:`.contact_newton`, :mod:`.contact`, the road sampling of :mod:`.road`
+The kernels (:mod:`~tire_fmu.physics.tread`, :mod:`~tire_fmu.physics.contact_newton`, :mod:`~tire_fmu.physics.contact`, the road sampling of :mod:`tire_fmu.roads.profiles`
 (tabulated and random roads, boxes and steps), the rigid ring and its longitudinal terms of :mod:`.rigid_ring`
 and :mod:`.longitudinal`, and the model's communication step of :mod:`.ring_step`) are compiled by numba on
 first use with ``nogil=True`` (they run with the GIL released, so tire instances stepped from several threads run in
@@ -41,10 +41,12 @@ from typing import ClassVar
 import numba
 
 #: the files whose kernels call each other (relative to this folder); their joint hash keys the cache
-KERNEL_FILES = ("_jit.py", "tread.py", "contact_newton.py", "contact_kernel.py", "road.py", "longitudinal.py",
-                "rigid_ring.py", "ring_step.py", "out_of_plane.py")
+KERNEL_FILES = ("numerics/_jit.py", "roads/profiles.py", "physics/tread.py", "physics/contact_newton.py",
+                "physics/contact_kernel.py", "physics/longitudinal.py", "physics/rigid_ring.py", "physics/ring_step.py",
+                "physics/out_of_plane.py")
 
-_HERE = Path(__file__).resolve().parent
+#: the package root: KERNEL_FILES are paths relative to it
+_ROOT = Path(__file__).resolve().parents[1]
 
 
 def cache_root() -> Path:
@@ -60,7 +62,7 @@ def cache_root() -> Path:
 
 def package_digest() -> str:
     """The cache directory name of this package's kernels (the key of :class:`_ContentCacheLocator`)."""
-    return _kernel_hash(_HERE, __name__.rpartition(".")[0])
+    return _kernel_hash(_ROOT, __name__.rsplit(".", 2)[0])
 
 
 def _place(tmp: Path, final: Path) -> bool:
@@ -158,12 +160,13 @@ def _install_locator() -> bool:
         @classmethod
         def from_function(cls, py_func, py_file):
             path = Path(py_file)
-            if path.name not in KERNEL_FILES or not (path.parent / "_jit.py").is_file():
+            root = path.parents[1] if len(path.parents) > 1 else path.parent
+            if f"{path.parent.name}/{path.name}" not in KERNEL_FILES or not (root / "numerics" / "_jit.py").is_file():
                 return None
-            folder = str(path.parent.resolve())
+            folder = str(root.resolve())
             # numba's cached code refers to its module by name (it imports it when loading): the package name
             # is part of the key, so a renamed package compiles once for its own name
-            package = py_func.__module__.rpartition(".")[0]
+            package = py_func.__module__.rsplit(".", 2)[0]
             digest = cls._hashes.get((folder, package))
             if digest is None:
                 try:

@@ -23,8 +23,8 @@ from typing import Sequence
 
 import numpy as np
 
-from ._jit import kernel
-from .csvdata import read_numeric_csv
+from ..numerics._jit import kernel
+from ..numerics.csvdata import read_numeric_csv
 
 
 class RoadError(ValueError):
