@@ -6,7 +6,7 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
-from tire_fmu.interface import (APPENDED_CONFIG, CONFIG, INPUTS, LEGACY_INPUTS, LEGACY_OUTPUTS, OUTPUTS, all_variables,
+from tire_fmu.interface import (APPENDED, CONFIG, INPUTS, LEGACY_INPUTS, LEGACY_OUTPUTS, OUTPUTS, all_variables,
                                 variables_markdown)
 from tire_fmu.parameters import PARAMETER_SPECS, load_parameter_set
 
@@ -29,12 +29,14 @@ def test_variable_order_and_sets():
     assert set(INPUTS) <= set(names)
     # issue 22: the out-of-plane inputs and outputs come after every variable of the interface before them, so the
     # value references (index in this order) of today's variables are unchanged; error_message keeps its own
-    new = [n for n in names if n in INPUTS or n in OUTPUTS][len(LEGACY_INPUTS) + len(LEGACY_OUTPUTS):]
-    # and the configuration appended after them (spin_mode, issue 22) follows them
-    assert names[names.index("error_message") + 1:] == new + list(APPENDED_CONFIG)
-    assert new == [n for n in INPUTS if n not in LEGACY_INPUTS] + [n for n in OUTPUTS if n not in LEGACY_OUTPUTS]
+    new = [n for n in names if (n in INPUTS or n in OUTPUTS) and n not in APPENDED][len(LEGACY_INPUTS)
+                                                                                    + len(LEGACY_OUTPUTS):]
+    # and the variables appended after them (spin_mode, the contact point, ...: APPENDED) follow them in that order
+    assert names[names.index("error_message") + 1:] == new + list(APPENDED)
+    assert new == ([n for n in INPUTS if n not in LEGACY_INPUTS and n not in APPENDED]
+                   + [n for n in OUTPUTS if n not in LEGACY_OUTPUTS and n not in APPENDED])
     assert names[len(LEGACY_INPUTS):len(LEGACY_INPUTS) + len(LEGACY_OUTPUTS)] == list(LEGACY_OUTPUTS)
-    assert names.index("error_message") == len(names) - len(new) - len(APPENDED_CONFIG) - 1
+    assert names.index("error_message") == len(names) - len(new) - len(APPENDED) - 1
 
 
 def test_check_names_variable_value_and_range():
@@ -71,6 +73,8 @@ def test_inputs_and_outputs_are_the_documented_si_contract():
         "axle_y": ("input", "m", -1e7, 1e7), "road_cross_slope": ("output", "1", None, None),
         # spin mode (issue 22)
         "spin_speed": ("input", "rad/s", -500.0, 500.0), "spin_torque": ("output", "N.m", None, None),
+        "contact_point_x": ("output", "m", None, None), "contact_point_y": ("output", "m", None, None),
+        "contact_point_z": ("output", "m", None, None),
     }
     got = {v.name: (v.causality, v.unit, v.minimum, v.maximum) for v in (*INPUTS.values(), *OUTPUTS.values())}
     assert got == contract

@@ -196,6 +196,19 @@ OUTPUTS: dict[str, Variable] = {v.name: v for v in (
           "Torque of the tire on the rim about +y [N.m] (the sidewall torque, = My): with spin_mode='speed' the "
           "reaction on the master's driveline, which applies -spin_torque to hold spin_speed; steady driving "
           "spin_torque = -(R_e Fx - R_e Fx_free), R_e = R (< 0 when the tire drives forward)"),
+    # the contact point (issue 22 "Outputs"), appended after spin_mode (APPENDED)
+    _real("contact_point_x", "output", "m", None, None, None,
+          "World x of the contact point [m] (axle_x frame): the centre of pressure of the footprint, belt_x plus "
+          "the pressure centre's offset from the belt centre (ahead of it in rolling: the rolling resistance's "
+          "lever); belt_x when airborne"),
+    _real("contact_point_y", "output", "m", None, None, None,
+          "World y of the contact point [m] (axle_y frame, to the left): axle_y plus the belt's lateral "
+          "displacement, the foot of the cambered belt R_l tan(camber_contact) and the pressure centre's lateral "
+          "shift y_p (Mx_W = y_p Fz)"),
+    _real("contact_point_z", "output", "m", None, None, None,
+          "Height of the contact point [m]: the road's base level under the belt (belt_z less R_l, the belt centre's "
+          "height above it: uniform road_height, cross slope); an obstacle of the road profile under the footprint "
+          "is not included"),
 )}
 
 ROAD_HEIGHT_MODES = ("uniform", "preview")
@@ -237,7 +250,11 @@ CONFIG: dict[str, Variable] = {v.name: v for v in (
 
 #: configuration entries added after the out-of-plane inputs and outputs (issue 22): in all_variables they follow
 #: every other variable, so that no value reference before them moves
-APPENDED_CONFIG = ("spin_mode",)
+#: Variables of any kind added after the out-of-plane block, in the order they were introduced: in all_variables
+#: they follow every other variable, each after the one before it, so that no value reference moves when one is
+#: added.  Append a new variable (input, output, configuration or tire parameter) here.
+APPENDED = ("spin_mode",                                               # issue 22, spin mode
+            "contact_point_x", "contact_point_y", "contact_point_z")   # issue 22, the contact point
 
 #: The configuration entries that configure the model itself (all of CONFIG but the parameter-set choice).
 MODEL_CONFIG_NAMES = tuple(name for name in CONFIG if name != "parameter_set")
@@ -273,11 +290,13 @@ def all_variables(defaults: TireParameters | None = None) -> dict[str, Variable]
         inputs = {**INPUTS, "axle_z": Variable(**{**INPUTS["axle_z"].__dict__,
                                                  "start": free_radius_start(defaults)})}
     # today's variables first (their value references unchanged), the out-of-plane inputs and outputs appended
-    new_in = {k: v for k, v in inputs.items() if k not in LEGACY_INPUTS}
-    new_out = {k: v for k, v in OUTPUTS.items() if k not in LEGACY_OUTPUTS}
-    config = {k: v for k, v in CONFIG.items() if k not in APPENDED_CONFIG}
-    return {**{k: inputs[k] for k in LEGACY_INPUTS}, **{k: OUTPUTS[k] for k in LEGACY_OUTPUTS}, **params, **config,
-            **DIAGNOSTICS, **new_in, **new_out, **{k: CONFIG[k] for k in APPENDED_CONFIG}}
+    new_in = {k: v for k, v in inputs.items() if k not in LEGACY_INPUTS and k not in APPENDED}
+    new_out = {k: v for k, v in OUTPUTS.items() if k not in LEGACY_OUTPUTS and k not in APPENDED}
+    config = {k: v for k, v in CONFIG.items() if k not in APPENDED}
+    core = {k: v for k, v in params.items() if k not in APPENDED}
+    every = {**inputs, **OUTPUTS, **params, **CONFIG}
+    return {**{k: inputs[k] for k in LEGACY_INPUTS}, **{k: OUTPUTS[k] for k in LEGACY_OUTPUTS}, **core, **config,
+            **DIAGNOSTICS, **new_in, **new_out, **{k: every[k] for k in APPENDED}}
 
 
 def free_radius_start(params: TireParameters) -> float:
@@ -326,6 +345,10 @@ class StepOutputs:
     camber_contact: float = 0.0
     # spin mode (issue 22; the sidewall torque on the rim, = My)
     spin_torque: float = 0.0
+    # the contact point (issue 22; 0 for a model without the layer)
+    contact_point_x: float = 0.0
+    contact_point_y: float = 0.0
+    contact_point_z: float = 0.0
 
     def as_dict(self) -> dict:
         return dict(self.__dict__)

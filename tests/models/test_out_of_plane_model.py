@@ -133,10 +133,12 @@ def test_mu_scale_lowers_the_peak_lateral_force(params):
     assert half < 0.5 * params.mu * Fz * 1.02 and half < 0.6 * full
 
 
-def test_brush_runs_on_the_contact_solves_pressure_where_the_step_solves_it(params):
-    """Over a cleat (the compiled solve, route ROUTE_SAMPLED) the brush's footprint is the solve's node shape: its
-    forces sum to the contact's F_z, its pressure centre is the solve's (-My_contact / F_z) and it spans the contact
-    length; on the level stretch before the cleat (the flat table) it is the parabola."""
+def test_brush_runs_on_the_contact_solves_pressure_on_every_compiled_route(params):
+    """Over a cleat (the compiled solve, route ROUTE_SAMPLED) the brush's footprint is the solve's node shape, and on
+    the level stretch before the cleat (the flat table) the table's stored shape of the same solve: on both its forces
+    sum to the contact's F_z, its pressure centre is the solve's (-My_contact / F_z) and it spans the contact
+    length."""
+    from tire_fmu.physics import out_of_plane as op
     from tire_fmu.physics.rigid_ring import C_FZ, C_LEN
     m = OutOfPlaneTireModel(params, ModelConfig(road_profile="rectangular_cleat:height=0.0125,width=0.01,position=0.6"))
     m.initialise(axle_z=Z, speed=V)
@@ -144,12 +146,58 @@ def test_brush_runs_on_the_contact_solves_pressure_where_the_step_solves_it(para
     seen = []
     for k in range(300):
         m.advance(1e-3, 0.0, V * (k + 1) * 1e-3, Z, V, 0.0, lateral_velocity=vy)
-        seen.append(m.footprint_from_solve)
-        if m.footprint_from_solve:
-            c = m.inner._st[rs.C:]
-            Fz = c[C_FZ]
-            assert math.isclose(float(np.sum(m._fz)), Fz, rel_tol=1e-12)
-            # the solve's lever: My_contact sums R_e sin(phi) F_i, the brush x = -R_e phi (0.2 mm at the cleat)
-            assert abs(float(np.sum(m._fz * m._x)) / Fz - (-c[2] / Fz)) < 5e-4
-            assert math.isclose(float(m._x[0] - m._x[-1]) * len(m._x) / (len(m._x) - 1), c[C_LEN], rel_tol=1e-9)
-    assert not any(seen[:20]) and any(seen)
+        seen.append(int(m._lay[op.L_NODES]))
+        assert m.footprint_from_solve
+        c = m.inner._st[rs.C:]
+        Fz = c[C_FZ]
+        assert math.isclose(float(np.sum(m._fz)), Fz, rel_tol=1e-12)
+        # the solve's lever: My_contact sums R_e sin(phi) F_i, the brush x = -R_e phi (0.2 mm at the cleat; on the
+        # table its two points' shapes interpolated)
+        assert abs(float(np.sum(m._fz * m._x)) / Fz - (-c[2] / Fz)) < 5e-4
+        assert math.isclose(float(m._x[0] - m._x[-1]) * len(m._x) / (len(m._x) - 1), c[C_LEN], rel_tol=1e-9)
+    assert set(seen[:20]) == {2} and 1 in seen
+
+
+def test_lateral_force_is_continuous_where_the_route_changes_from_the_table_to_the_solve(params):
+    """Approaching a cleat the in-plane contact changes from the flat-road table to the compiled solve; the brush's
+    footprint is the same solve's shape on both (the table stores each point's node shape), so F_y changes there by
+    no more than between two steps on the level: measured 0.0004 % at 4 kN, 2 deg (step before: 0.0006 %); with the
+    parabola on the table it jumped by up to 9 % (issue 22)."""
+    from tire_fmu.physics import out_of_plane as op
+    m = OutOfPlaneTireModel(params, ModelConfig(road_profile="rectangular_cleat:height=0.0125,width=0.01,position=1.2"))
+    vy = -V * math.tan(math.radians(2.0))
+    m.initialise(axle_z=Z, speed=V, lateral_velocity=vy)
+    fy, nodes = [], []
+    for k in range(70):
+        m.advance(1e-3, 0.0, V * (k + 1) * 1e-3, Z, V, 0.0, lateral_velocity=vy)
+        fy.append(m.output_value("Fy"))
+        nodes.append(int(m._lay[op.L_NODES]))
+    i = nodes.index(1)
+    assert set(nodes[:i]) == {2} and i > 10
+    assert abs(fy[i] - fy[i - 1]) < 1e-4 * abs(fy[i - 1])
+
+
+def test_contact_point_is_the_pressure_centre_under_the_wheel(params):
+    """contact_point_x is belt_x plus the footprint's pressure centre, which is the contact solve's own (-M_y,contact
+    / F_z: ahead of the belt centre in rolling, 0.8 mm at 4 kN 60 km/h); with no camber the contact point is at the
+    wheel's axle_y and on the flat road's level (z = 0), a shift of axle_y moves it by as much; camber moves its foot
+    towards +y (C-axis: the bottom of a wheel cambered about +x moves to +y, R_l tan(gamma) for a rigid wheel) but by
+    less, since the pressure shifts to the lower shoulder at -y (y_p = -gamma K_z w^2 / (12 F_z)): measured 5.8 mm
+    against R_l tan(gamma) = 15.8 mm at 0.05 rad."""
+    out = []
+    for axle_y, camber in ((0.0, 0.0), (1.5, 0.0), (0.0, 0.05)):
+        m = OutOfPlaneTireModel(params, ModelConfig())
+        m.inner.set_lateral_position(axle_y)
+        m.initialise(axle_x=5.0, axle_z=Z, speed=V, camber=camber)
+        for k in range(300):
+            m.advance(1e-3, 0.0, 5.0 + V * (k + 1) * 1e-3, Z, V, 0.0, camber=camber)
+        o = m._step_outputs()
+        c = m.inner._st[rs.C:]
+        assert abs(o.contact_point_x - o.belt_x - (-c[2] / c[0])) < 5e-4
+        assert 0.0 < o.contact_point_x - o.belt_x < 0.01
+        out.append(o)
+    flat, shifted, cambered = out
+    assert flat.contact_point_y == 0.0 and flat.contact_point_z == 0.0
+    assert shifted.contact_point_y == 1.5 and shifted.contact_point_x == flat.contact_point_x
+    R_l = cambered.belt_z - cambered.contact_point_z
+    assert 0.0 < cambered.contact_point_y < R_l * math.tan(0.05)

@@ -34,11 +34,10 @@ def test_cornering_stiffness_trail_and_peak_against_the_field(runs):
         assert 0.01 < t < 0.05 and 0.15 < t / length < 0.35
         # the load at each angle (the axle held: F_z moves by < 0.2 % with the belt's roll)
         assert all(abs(z - L) < 2e-3 * L for z in Fz)
-        # |F_y| at the rim reaches mu F_z and may exceed it by a few 1e-3 in full sliding: the lagged brush force F_a
-        # sits at project_kernel's clip 3 mu F_z (the leading nodes stay adhesive, so rhs_kernel's full-sliding hold
-        # does not apply), and the implicit step hands its clipped rate on to the belt (measured 2002.2 N against
-        # mu F_z = 2000.0 N at 2 kN, 15 deg; README, "Not yet there")
-        assert 0.98 * py["mu"] * Fz[-1] < abs(Fy[-1]) <= py["mu"] * Fz[-1] * (1 + 5e-3)
+        # |F_y| at the rim reaches mu F_z within 1 % in full sliding (brush theory: F_y -> mu F_z once every element
+        # slides; what is missing is the longitudinal slip's share of the friction circle), and may exceed it by a
+        # few 1e-3: the implicit step hands the lagged force's clipped rate on to the belt (README, "Not yet there")
+        assert 0.99 * py["mu"] * Fz[-1] < abs(Fy[-1]) <= py["mu"] * Fz[-1] * (1 + 5e-3)
     assert py["pneumatic_trail_m"] == sorted(py["pneumatic_trail_m"])
 
 

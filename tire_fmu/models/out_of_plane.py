@@ -48,6 +48,7 @@ slip through the belt's yaw rate), ``mu_scale`` [-] on the friction coefficient.
 from __future__ import annotations
 
 import copy
+import math
 
 import numpy as np
 
@@ -76,9 +77,12 @@ LAYER_DEFAULTS = (0.0, 0.0, 0.0, 1.0)
 #: the layer's outputs, appended to the in-plane model's output vector
 LAYER_OUTPUTS = ("Fy", "Mx", "Mz", "slip_angle", "slip_ratio", "camber_contact")
 #: and the spin mode's reaction (issue 22): spin_torque, the sidewall torque on the rim (= My), last
-OUTPUT_FIELDS = rs.OUTPUT_FIELDS + LAYER_OUTPUTS + ("spin_torque",)
+OUTPUT_FIELDS = rs.OUTPUT_FIELDS + LAYER_OUTPUTS + ("spin_torque", "contact_point_x", "contact_point_y",
+                                                     "contact_point_z")
 _MY = rs.OUTPUT_FIELDS.index("My")
-_SPIN_TORQUE = len(OUTPUT_FIELDS) - 1
+_BELT_X, _BELT_Z = rs.OUTPUT_FIELDS.index("belt_x"), rs.OUTPUT_FIELDS.index("belt_z")
+_SPIN_TORQUE = OUTPUT_FIELDS.index("spin_torque")
+_CP_X = OUTPUT_FIELDS.index("contact_point_x")
 _N_IN = rs.N_OUT
 _LIMITS = {"lateral_velocity": 100.0, "camber": 0.5, "yaw_rate": 100.0}
 _MU_SCALE = (0.05, 5.0)
@@ -189,16 +193,37 @@ class OutOfPlaneTireModel:
         lay[op.L_YAW] = yaw_rate
         lay[op.L_CODE] = code
         self._y_old[:] = self._y
+        speed = float(self.inner._st[rs.IN_V])
         info = op.layer_kernel(self.inner._st, self.inner.output_vector, self._y, self._u, self._x, self._fz,
                                self._fx0, self._pv, self._fo, lay, self._work, self.output_vector,
-                               *self._solve_arrays(float(self.inner._st[rs.IN_V])))
+                               *self._solve_arrays(speed), self.inner.road_contact.route_for(speed).table.tab)
         if info != 0:
             self._y[:] = self._y_old
             raise RuntimeError("out-of-plane layer: singular integrator matrix")
         self.output_vector[_SPIN_TORQUE] = self.output_vector[_MY]
+        self._contact_point(self.output_vector)
         if code == 0 and lay[op.L_BAD] != 0.0:
             code = int(lay[op.L_BAD])
         return code
+
+    def _contact_point(self, out: np.ndarray) -> None:
+        """The contact point's world x, y, z [m] into out (interface's ``contact_point_*``): the footprint's pressure
+        centre (the brush nodes' sum of f_z x / F_z, x from the belt centre) ahead of belt_x; laterally axle_y plus
+        the belt's displacement y_b, the cambered belt's foot R_l tan(gamma_a + gamma_b) (C-axis: camber about +x
+        moves the bottom of the wheel to +y) and the rows' pressure-centre shift y_p (``contact_slips_kernel``);
+        height belt_z - R_l (R_l is the belt centre's height above the road's base level).  Airborne: no pressure
+        centre, no y_p."""
+        u, y = self._u, self._y
+        gamma = u[op.U_GA] + y[op.GAM_B]
+        R_l = u[op.U_RL]
+        Fz = u[op.U_FZ]
+        x_p = y_p = 0.0
+        if Fz > 0.0 and u[op.U_LEN] > 0.0:
+            x_p = float(np.dot(self._fz, self._x)) / float(np.sum(self._fz))
+            y_p = -gamma * u[op.U_KZ] * self._pv[op.P_W] ** 2 / (12.0 * Fz)
+        out[_CP_X] = out[_BELT_X] + x_p
+        out[_CP_X + 1] = self.inner.axle_y + y[op.Y_B] + R_l * math.tan(gamma) + y_p
+        out[_CP_X + 2] = out[_BELT_Z] - R_l
 
     def _solve_arrays(self, speed: float) -> tuple:
         """(route vector, results, contact positions, per-node output, node angles) of the contact solver at
@@ -300,11 +325,13 @@ class OutOfPlaneTireModel:
             self._solve_arrays(speed)
         rd, res, out_a, out_node, phi = self._solve
         if layer_kernel(inner._st, inner.output_vector, y, self._u, self._x, self._fz, self._fx0, self._pv,
-                        self._fo, lay, self._work, self.output_vector, rd, res, out_a, out_node, phi) != 0:
+                        self._fo, lay, self._work, self.output_vector, rd, res, out_a, out_node, phi,
+                        route.table.tab) != 0:
             y[:] = self._y_old
             raise RuntimeError("out-of-plane layer: singular integrator matrix")
         out = self.output_vector
         out[_SPIN_TORQUE] = out[_MY]
+        self._contact_point(out)
         if code == 0 and lay[L_BAD] != 0.0:
             code = int(lay[L_BAD])
         return code

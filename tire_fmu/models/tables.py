@@ -24,7 +24,8 @@ from ..parameters import TireParameters
 from ..physics.contact import ContactSolver
 from ..physics.flexible_ring import RingCompliance
 from ..physics.rigid_ring import ContactForces
-from ..physics.ring_step import N_TAB, table_lookup
+from ..physics.out_of_plane import node_shape_kernel
+from ..physics.ring_step import CX_OUT_A, CX_OUT_NODE, CX_PHI, N_TAB, N_TAB_SHAPE, TAB_SHAPE, TAB_XC, table_lookup
 from ..roads.profiles import Road
 
 SPEED_QUANTUM = 0.05        # m/s: the ring compliance is evaluated at the speed rounded to this step
@@ -57,7 +58,7 @@ class FlatTable:
         self.points: dict[int, tuple[float, float, float, float, int]] = {}
         self.anchors: dict[int, object] = {}
         #: the published points (see the module docstring): row 0 (index of row 1, spacing), then one row per
-        #: grid index (Fz, Fxn, My, length, n, 1 if solved)
+        #: grid index (Fz, Fxn, My, length, n, 1 if solved, then the solve's node shape: :meth:`_node_shape`)
         self.tab = np.zeros((1, N_TAB))
         self.tab[0, 1] = spacing
         # the table is shared by every model of the process (shared_table) and its solver runs without the
@@ -95,11 +96,30 @@ class FlatTable:
             self.solver.set_warm_state(warm)
             r = self.solver.solve(i * self.h, self.road_fn)
             p = (r.Fz, r.Fx_nominal, r.My, r.contact_length, r.n_contact)
-            self._publish(i, p)
+            self._publish(i, p, self._node_shape(r, i * self.h))
             self.points[i] = p
         return p
 
-    def _publish(self, i: int, p: tuple) -> None:
+    def _node_shape(self, r, R_l: float) -> np.ndarray:
+        """The last solve's footprint for the lateral brush (issue 22): its contact nodes resampled on
+        :data:`~tire_fmu.physics.ring_step.N_TAB_SHAPE` segments (:func:`~tire_fmu.physics.out_of_plane.
+        node_shape_kernel`, as where the step solves the contact; r the solve's result at loaded radius R_l [m]) as
+        segment force / F_z, then the centre / length;
+        zeros without contact.  Read only by the out-of-plane layer (the in-plane columns are unchanged)."""
+        shape = np.zeros(N_TAB - TAB_SHAPE)
+        na = int(r.n_contact)
+        if na < 1 or not r.contact_length > 0.0:
+            return shape
+        solver = self.solver
+        b = solver.kernel_buffers()
+        x, fz = np.zeros(N_TAB_SHAPE), np.zeros(N_TAB_SHAPE)
+        x_c = node_shape_kernel(float(r.contact_length), na, int(solver.band(R_l, 0.0).m), float(solver.R_e),
+                                float(solver.R_e * solver.dphi), b[CX_OUT_A], b[CX_OUT_NODE], b[CX_PHI], x, fz)
+        shape[:N_TAB_SHAPE] = fz / fz.sum()
+        shape[TAB_XC - TAB_SHAPE] = x_c / r.contact_length
+        return shape
+
+    def _publish(self, i: int, p: tuple, shape: np.ndarray) -> None:
         """Publish point i (under the lock): a copy of :attr:`tab` with the point, grown if i is outside it."""
         tab = self.tab
         first, rows = int(tab[0, 0]), tab.shape[0] - 1
@@ -113,7 +133,9 @@ class FlatTable:
             new[0, 0] = lo
             if rows:
                 new[first - lo + 1:first - lo + 1 + rows] = tab[1:]
-        new[i - int(new[0, 0]) + 1] = (*p, 1.0)
+        row = new[i - int(new[0, 0]) + 1]
+        row[:TAB_SHAPE] = (*p, 1.0)
+        row[TAB_SHAPE:] = shape
         self.tab = new              # one reference assignment: readers see the old array or the new one
 
     def fill(self, i: int) -> None:

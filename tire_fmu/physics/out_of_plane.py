@@ -96,7 +96,8 @@ Choices the thesis does not give (it is in-plane only, Sec. 8.3)
 6. The pressure centre's lateral shift from the belt's tilt only (no shift from F_y itself); the tread
    deflection's own lever (mm) is left out of M_z.
 7. Sliding: when every element slides and the slip drives F_a (F_phi) further out, it is held (as the in-plane
-   F_s), and :func:`project_kernel` clips |F_a|, |F_phi| <= 3 mu F_z, so standstill stays bounded.
+   F_s), and :func:`project_kernel` clips |F_phi| <= 3 mu F_z and |F_a| at the footprint's full-sliding force
+   (:func:`sliding_bound_kernel`; 3 mu F_z on Pacejka's parabola), so standstill stays bounded.
 8. Standstill (V = 0): no relaxation term, F_a = -C_ty int V_sy dt is the footprint's lateral spring 2 a c_py
    (no division by V); no turn slip or camber spin (sgn 0 = 0).  Reversing: the leading edge is at x_c - a.
 
@@ -136,6 +137,8 @@ from .rigid_ring import C_FZ as _C_FZ, C_K as _C_K, C_LEN as _C_LEN, C_N as _C_N
 from .ring_step import (AXLE_VZ as _RS_AXLE_VZ, C as _RS_C, IN_AZ as _RS_IN_AZ, IN_RH as _RS_IN_RH,
                         IN_TIME as _RS_IN_TIME, IN_V as _RS_IN_V, R_BAND_M as _RS_BAND_M, R_DPHI as _RS_DPHI, R_RE as _RS_RE,
                         R_ROUTE as _RS_ROUTE, ROUTE_SAMPLED as _RS_SAMPLED, T as _RS_T, Y as _RS_Y)
+from .ring_step import (N_TAB_SHAPE as _RS_NSHAPE, TAB_FZ as _RS_TAB_FZ, TAB_SET as _RS_TAB_SET,
+                        TAB_SHAPE as _RS_TAB_SHAPE, TAB_XC as _RS_TAB_XC)
 
 #: Indices of the state vector (module docstring).
 Y_B, PSI_B, GAM_B, V_Y, R_B, P_B, F_A, F_PHI = range(8)
@@ -454,12 +457,39 @@ def rhs_kernel(y, u, x, fz, fx0, pv, f, J, fo):
 
 
 @kernel
-def project_kernel(y, Fz, mu):
-    """Clip |F_a|, |F_phi| <= 3 mu F_z in place (the sliding boundary of the brush, as the in-plane F_s)."""
+def project_kernel(y, Fz, mu, bound_a):
+    """Clip |F_a| <= bound_a (:func:`sliding_bound_kernel`) and |F_phi| <= 3 mu F_z in place (the sliding boundary
+    of the brush, as the in-plane F_s)."""
     bound = 3.0 * mu * max(Fz, 0.0)
-    for k in (F_A, F_PHI):
-        if abs(y[k]) > bound:
-            y[k] = math.copysign(bound, y[k])
+    if abs(y[F_A]) > bound_a:
+        y[F_A] = math.copysign(bound_a, y[F_A])
+    if abs(y[F_PHI]) > bound:
+        y[F_PHI] = math.copysign(bound, y[F_PHI])
+
+
+@kernel
+def sliding_bound_kernel(x, fz, u, pv):
+    """The bound [N] of |F_a|: the lagged lateral force 2 c_py a^2 alpha' at a slip alpha' where every element of
+    the footprint (x, fz; u's U_XC, U_LEN, U_DX, U_V) slides, and at least 3 mu F_z.
+
+    A row element at the distance x_i from the leading edge (stiffness c_py dx / 2, load w_r f_z,i with the row
+    share w_r <= 1) slides when (c_py dx / 2) x_i alpha' > mu w_r f_z,i, so every element of both rows slides, for
+    any row split, from alpha' = max_i 2 mu f_z,i / (c_py dx x_i): F_a = 4 a^2 max_i mu f_z,i / (dx x_i).  The
+    bound only keeps a standstill's integrated F_a finite; in rolling the full-sliding hold of :func:`rhs_kernel`
+    acts first.  A bound of 3 mu F_z (Pacejka's tan alpha_sl = 3 mu F_z / (2 c_py a^2) of the parabola, Sec. 3.2.2:
+    exact there with even rows) clipped F_a below the slip on the contact solve's footprint, whose pressure falls
+    less steeply at the leading edge, and held its front elements adhesive: |F_y(15 deg)| was 0.977 mu F_z at
+    6 kN (2 kN: 1.000)."""
+    a = 0.5 * u[U_LEN]
+    bound = 3.0 * pv[P_MU] * max(u[U_FZ], 0.0)
+    if a <= 0.0 or u[U_DX] <= 0.0:
+        return bound
+    sgn = -1.0 if u[U_V] < 0.0 else 1.0
+    for i in range(x.shape[0]):
+        xi = a + sgn * (u[U_XC] - x[i])
+        if xi > 0.0 and fz[i] > 0.0:
+            bound = max(bound, 4.0 * a * a * pv[P_MU] * fz[i] / (u[U_DX] * xi))
+    return bound
 
 
 @kernel
@@ -508,33 +538,108 @@ def solved_nodes_kernel(Fz, length, n, rd, res, out_a, out_node, phi, x, fz):
     if (rd[_RS_ROUTE] != _RS_SAMPLED or res[_RES_STATUS] != _SETTLED or res[_RES_NA] != n or res[_RES_FZ] != Fz
             or res[_RES_LEN] != length or na < 1):
         return np.nan, 0.0
-    m = int(rd[_RS_BAND_M])
-    N = phi.shape[0]
     R_e = rd[_RS_RE]
-    dx = R_e * rd[_RS_DPHI]
+    return node_shape_kernel(length, na, int(rd[_RS_BAND_M]), R_e, R_e * rd[_RS_DPHI], out_a, out_node, phi, x,
+                             fz), length
+
+
+@kernel
+def node_shape_kernel(length, na, m, R_e, dx, out_a, out_node, phi, x, fz):
+    """The solve's na contact nodes (band half-width m, node spacing dx = R_e dphi [m]; the solver's out_a, out_node,
+    phi) resampled on the brush's n_b = len(x) segments and stretched onto the contact length [m] (x [m], fz [N]
+    written): the body of :func:`solved_nodes_kernel`, also the flat-road table's footprint
+    (``models/tables.py``).
+
+    Returns:
+        x_c [m], the centre of the brush's footprint.
+    """
+    N = phi.shape[0]
     front = -R_e * phi[(out_a[0] - m) % N] + 0.5 * dx
     rear = -R_e * phi[(out_a[na - 1] - m) % N] - 0.5 * dx
     nb = x.shape[0]
     seg = (front - rear) / nb
+    # The nodal forces are samples of the ring's contact pressure at the node centres, q_i = F_i / dx: between them
+    # the pressure is piecewise linear, and it falls to zero half a cell beyond the outermost nodes (a smooth ring's
+    # continuous contact has no pressure step at its edges; a cell-wise constant spread left one at the leading
+    # edge, where the brush stays adhesive however large the slip: |F_y(15 deg)| 0.979 mu F_z at 6 kN).  Knots run
+    # from the front to the rear: front, the na node centres, rear.
+    total = 0.0
+    centre = 0.0
+    for i in range(na):
+        total -= out_node[i, _OUT_PS]
+        centre -= out_node[i, _OUT_PS] * (-R_e * phi[(out_a[i] - m) % N])
+    centre /= total                                      # the solve's own pressure centre (kept below)
     prev = 0.0
     for k in range(nb):
         e = front - (k + 1) * seg                        # rear edge of segment k
-        cum = 0.0                                        # the nodes' force ahead of e
-        for i in range(na):
-            top = -R_e * phi[(out_a[i] - m) % N] + 0.5 * dx
-            cum -= out_node[i, _OUT_PS] * min(max((top - e) / dx, 0.0), 1.0)
+        cum = 0.0                                        # the pressure's integral ahead of e
+        x_hi, q_hi = front, 0.0
+        for j in range(na + 1):
+            if j < na:
+                x_lo, q_lo = -R_e * phi[(out_a[j] - m) % N], -out_node[j, _OUT_PS] / dx
+            else:
+                x_lo, q_lo = rear, 0.0
+            if e <= x_lo:
+                cum += 0.5 * (x_hi - x_lo) * (q_hi + q_lo)
+            elif e < x_hi:
+                q_e = q_lo + (q_hi - q_lo) * (e - x_lo) / (x_hi - x_lo)
+                cum += 0.5 * (x_hi - e) * (q_hi + q_e)
+            x_hi, q_hi = x_lo, q_lo
         fz[k] = cum - prev
         x[k] = front - (k + 0.5) * seg
         prev = cum
-    # onto the solve's contact length (edges interpolated), stretched about the pressure centre x_p (kept)
-    x_p = 0.0
+    # the segment forces sum to the nodes' F_z, and their centre is the solve's pressure centre
+    x_r = 0.0
     for k in range(nb):
-        x_p += fz[k] * x[k]
-    x_p /= prev
+        fz[k] *= total / prev
+        x_r += fz[k] * x[k]
+    x_r /= total
+    for k in range(nb):
+        x[k] += centre - x_r
+    front += centre - x_r
+    rear += centre - x_r
+    # onto the solve's contact length (edges interpolated), stretched about the pressure centre x_p (kept)
+    x_p = centre
     stretch = length / (front - rear)
     for k in range(nb):
         x[k] = x_p + (x[k] - x_p) * stretch
-    return x_p + (0.5 * (front + rear) - x_p) * stretch, length
+    return x_p + (0.5 * (front + rear) - x_p) * stretch
+
+
+@kernel
+def table_nodes_kernel(Fz, K, length, tab, x, fz):
+    """The flat-road table's footprint (the solve's node shape of its two points, interpolated) on the brush's
+    n_b = len(x) nodes (x [m], fz [N] written), when the in-plane contact (F_z, its slope K, length) is the table's.
+
+    The table (``ring_step``'s layout; columns :data:`~tire_fmu.physics.ring_step.TAB_SHAPE` ... the normalised
+    segment forces, :data:`~tire_fmu.physics.ring_step.TAB_XC` the centre / length, from the same solve as the
+    point's F_z) is interpolated like ``table_lookup``: the row pair is the one whose F_z slope is K bit for bit
+    with F_z between its points (a solved contact takes its K from the table too, but is caught by
+    :func:`solved_nodes_kernel` first); the weight t follows from F_z.  The segment forces are F_z times the
+    interpolated shape, equally spaced over the contact length about the interpolated centre.
+
+    Returns:
+        x_c [m] centre of the footprint, or NaN with nothing written when no row pair matches.
+    """
+    h = tab[0, 1]
+    nb = x.shape[0]
+    if nb != _RS_NSHAPE or tab.shape[1] < _RS_TAB_XC + 1:
+        return np.nan
+    for ka in range(1, tab.shape[0] - 1):
+        f0, f1 = tab[ka, _RS_TAB_FZ], tab[ka + 1, _RS_TAB_FZ]
+        if (tab[ka, _RS_TAB_SET] == 0.0 or tab[ka + 1, _RS_TAB_SET] == 0.0 or (f1 - f0) / h != K
+                or not (f1 <= Fz <= f0)):
+            continue
+        t = (f0 - Fz) / (f0 - f1) if f0 != f1 else 0.0
+        s = 1.0 - t
+        for k in range(nb):
+            fz[k] = Fz * (s * tab[ka, _RS_TAB_SHAPE + k] + t * tab[ka + 1, _RS_TAB_SHAPE + k])
+            x[k] = (0.5 - (k + 0.5) / nb) * length
+        x_c = length * (s * tab[ka, _RS_TAB_XC] + t * tab[ka + 1, _RS_TAB_XC])
+        for k in range(nb):
+            x[k] += x_c
+        return x_c
+    return np.nan
 
 
 @kernel
@@ -555,6 +660,7 @@ def layer_step_kernel(y, u, x, fz, fx0, pv, dt, h_max, fo):
     A = np.empty(N_STATES * N_STATES)            # column-major, as LAPACK takes it
     b = np.empty(N_STATES)
     piv = np.empty(N_STATES, dtype=LAPACK_INT)
+    bound_a = sliding_bound_kernel(x, fz, u, pv)
     for _ in range(n_sub):
         rhs_kernel(y, u, x, fz, fx0, pv, f, J, fo)
         for j in range(N_STATES):
@@ -567,7 +673,7 @@ def layer_step_kernel(y, u, x, fz, fx0, pv, dt, h_max, fo):
             return info
         for i in range(N_STATES):
             y[i] += b[i]
-        project_kernel(y, u[U_FZ], pv[P_MU])
+        project_kernel(y, u[U_FZ], pv[P_MU], bound_a)
     return 0
 
 
@@ -575,7 +681,8 @@ def layer_step_kernel(y, u, x, fz, fx0, pv, dt, h_max, fo):
 #: the substep h [s], the communication step dt [s], the inputs V_y [m/s], camber [rad], yaw rate [rad/s], the
 #: in-plane step's code (0: its outputs finite), the combined-slip factor F_x / F_x^pure (out), 1 + index of the
 #: first non-finite layer output (out; 0: none), 1 when the footprint was the contact solve's node shape
-#: (:func:`solved_nodes_kernel`; out; 0: the parabola)
+#: (:func:`solved_nodes_kernel`; out), 2 when it was the flat-road table's stored solve shape
+#: (:func:`table_nodes_kernel`), 0 the parabola
 L_KTX, L_RE, L_UNIFORM, L_H, L_DT, L_VY, L_CAM, L_YAW, L_CODE, L_SCALE, L_BAD, L_NODES = range(12)
 N_LAY = 12
 #: the layer's outputs after the in-plane ones in the output vector (:func:`layer_kernel`)
@@ -591,14 +698,34 @@ V_LOW = 1.0
 
 
 @kernel
-def layer_kernel(st, out_in, y, u, x, fz, fx0, pv, fo, lay, work, out, rd, res, out_a, out_node, phi):
+def brush_footprint_kernel(Fz, length, K, n, rd, res, out_a, out_node, phi, tab, x, fz, u, lay):
+    """The brush's footprint (x, fz; u's U_XC, U_LEN, U_DX) of the in-plane contact (F_z, length, its slope K, n
+    nodes): the compiled solve's node shape where the last contact is that solve's (:func:`solved_nodes_kernel`;
+    lay[L_NODES] = 1), the flat-road table's stored solve shape where it is the table's (:func:`table_nodes_kernel`;
+    lay[L_NODES] = 2), else Pacejka's parabola over F_z and length (:func:`parabolic_nodes_kernel`; 0)."""
+    x_c, length_b = solved_nodes_kernel(Fz, length, n, rd, res, out_a, out_node, phi, x, fz)
+    lay[L_NODES] = 1.0
+    if np.isnan(x_c):
+        length_b = length
+        x_c = table_nodes_kernel(Fz, K, length, tab, x, fz)
+        lay[L_NODES] = 2.0
+    if np.isnan(x_c):
+        lay[L_NODES] = 0.0
+        parabolic_nodes_kernel(Fz, 0.5 * length, 0.0, x, fz)
+    else:                                            # the brush on the solve's footprint
+        u[U_XC] = x_c
+        u[U_LEN] = length_b
+        u[U_DX] = length_b / x.shape[0]
+
+
+@kernel
+def layer_kernel(st, out_in, y, u, x, fz, fx0, pv, fo, lay, work, out, rd, res, out_a, out_node, phi, tab):
     """The out-of-plane layer of one communication step after the in-plane step (``models/out_of_plane.py``), compiled.
 
     Reads the in-plane model's state st (``ring_step``'s layout: the contact at the last grid point, the belt's dz,
     omega_b and F_s, the axle height) and its outputs out_in; builds the inputs u and the footprint (x, fz): the
-    contact solve's node shape where the last contact is the compiled solve's (:func:`solved_nodes_kernel`, from
-    the route vector rd and the solver's res, out_a, out_node, phi; lay[L_NODES] = 1), else the parabola of the
-    in-plane contact's F_z and length (:func:`parabolic_nodes_kernel`: the flat-road table); advances y by dt
+    contact solve's node shape (:func:`brush_footprint_kernel`: the compiled solve's, from the route vector rd and the
+    solver's res, out_a, out_node, phi, or the flat-road table tab's); advances y by dt
     (:func:`layer_step_kernel`); writes the combined-slip factor lay[L_SCALE] = F_x / F_x^pure in [0, 1] (exactly 1
     within 1e-12 of 1: the rows' lateral contributions cancel there only to rounding, and 1 keeps the in-plane step
     bit-identical); and the outputs (out_in, then F_y, M_x, M_z at the wheel centre, alpha, kappa, the brush's
@@ -627,14 +754,7 @@ def layer_kernel(st, out_in, y, u, x, fz, fx0, pv, fo, lay, work, out, rd, res, 
         u[U_LEN] = length
         u[U_KZ] = abs(K)
         u[U_DX] = length / x.shape[0]
-        x_c, length_b = solved_nodes_kernel(Fz, length, n, rd, res, out_a, out_node, phi, x, fz)
-        lay[L_NODES] = 0.0 if np.isnan(x_c) else 1.0
-        if lay[L_NODES] == 0.0:
-            parabolic_nodes_kernel(Fz, a, 0.0, x, fz)
-        else:                                        # the brush on the solve's footprint (its cells' span)
-            u[U_XC] = x_c
-            u[U_LEN] = length_b
-            u[U_DX] = length_b / x.shape[0]
+        brush_footprint_kernel(Fz, length, K, n, rd, res, out_a, out_node, phi, tab, x, fz, u, lay)
         info = layer_step_kernel(y, u, x, fz, fx0, pv, lay[L_DT], lay[L_H], fo)
         s = 1.0
         if fo[O_FXP] != 0.0:
@@ -749,9 +869,11 @@ class OutOfPlaneRing:
         """(F_y [N], M_x [N.m], M_z [N.m]) on the rim at the wheel centre (C-axis, :func:`rim_loads_kernel`)."""
         return rim_loads_kernel(np.ascontiguousarray(y, dtype=float), self.input_vector(w, None), self.pv)
 
-    def project_state(self, y: np.ndarray, fp: Footprint | None) -> np.ndarray:
-        """Clip the lagged brush forces to |F| <= 3 mu F_z in place and return y (:func:`project_kernel`)."""
-        project_kernel(y, 0.0 if fp is None else fp.Fz, self.params.mu)
+    def project_state(self, y: np.ndarray, w: WheelInputs, fp: Footprint | None) -> np.ndarray:
+        """Clip the lagged brush forces in place (:func:`project_kernel`, :func:`sliding_bound_kernel`) and return y."""
+        u = self.input_vector(w, fp)
+        x, fz, _ = self._arrays(fp)
+        project_kernel(y, u[U_FZ], self.params.mu, sliding_bound_kernel(x, fz, u, self.pv))
         return y
 
     def steady_state(self, w: WheelInputs, fp: Footprint, y0: np.ndarray | None = None) -> np.ndarray:

@@ -113,9 +113,15 @@ PROFILE_FLAT, PROFILE_TABULATED, PROFILE_RANDOM, PROFILE_BOX, PROFILE_STEP = 0.0
 N_CX = 26
 
 # ---- the flat-road table: row 0 the header (index of row 1, grid spacing), rows 1.. the points ---------------
-#: columns of a table row: Fz, Fxn, My, length, n, 1 when solved
+#: columns of a table row: Fz, Fxn, My, length, n, 1 when solved; then the solve's footprint for the lateral brush
+#: (issue 22, ``physics/out_of_plane.py``'s ``table_nodes_kernel``; not read by the in-plane step): the
+#: normalised node shape, N_TAB_SHAPE segment forces / F_z front to rear (columns TAB_SHAPE ...), and the
+#: footprint's centre / contact length (TAB_XC)
 TAB_FZ, TAB_FXN, TAB_MY, TAB_LEN, TAB_N, TAB_SET = range(6)
-N_TAB = 6
+N_TAB_SHAPE = 32
+TAB_SHAPE = 6
+TAB_XC = TAB_SHAPE + N_TAB_SHAPE
+N_TAB = TAB_XC + 1
 
 #: return codes of step_kernel
 DONE, NEED_CONTACT, NEED_POINT, PENETRATION, SINGULAR, NEED_BAND, CONTACT_FAILED = range(7)
@@ -126,7 +132,7 @@ def table_lookup(tab, R_l, c):
     """Flat-road contact at loaded radius R_l [m], interpolated linearly in the table ``tab`` (written to c).
 
     Args:
-        tab: the table (row 0: index of row 1, spacing [m]; rows: :data:`TAB_FZ` ...), shape (rows, 6).
+        tab: the table (row 0: index of row 1, spacing [m]; rows: :data:`TAB_FZ` ...), shape (rows, N_TAB).
         R_l: loaded radius [m].
         c: contact vector, shape (6,), written; K is the slope of Fz between the grid points.
 
