@@ -607,9 +607,10 @@ def node_shape_kernel(length, na, m, R_e, dx, out_a, out_node, phi, x, fz):
 
 
 @kernel
-def table_nodes_kernel(Fz, K, length, tab, x, fz):
+def table_nodes_kernel(Fz, K, length, R_l, tab, x, fz):
     """The flat-road table's footprint (the solve's node shape of its two points, interpolated) on the brush's
-    n_b = len(x) nodes (x [m], fz [N] written), when the in-plane contact (F_z, its slope K, length) is the table's.
+    n_b = len(x) nodes (x [m], fz [N] written), when the in-plane contact (F_z, its slope K, length; R_l [m] the belt
+    centre's height, where the table was read) is the table's.
 
     The table (``ring_step``'s layout; columns :data:`~tire_fmu.physics.ring_step.TAB_SHAPE` ... the normalised
     segment forces, :data:`~tire_fmu.physics.ring_step.TAB_XC` the centre / length, from the same solve as the
@@ -625,7 +626,12 @@ def table_nodes_kernel(Fz, K, length, tab, x, fz):
     nb = x.shape[0]
     if nb != _RS_NSHAPE or tab.shape[1] < _RS_TAB_XC + 1:
         return np.nan
-    for ka in range(1, tab.shape[0] - 1):
+    # the row pair: first the one at R_l (where table_lookup took it, O(1)), else a scan of the table
+    guess = int(math.floor(R_l / h)) - int(tab[0, 0]) + 1
+    for j in range(-1, tab.shape[0] - 2):
+        ka = guess if j == -1 else 1 + j
+        if ka < 1 or ka + 1 >= tab.shape[0] or (j >= 0 and ka == guess):
+            continue
         f0, f1 = tab[ka, _RS_TAB_FZ], tab[ka + 1, _RS_TAB_FZ]
         if (tab[ka, _RS_TAB_SET] == 0.0 or tab[ka + 1, _RS_TAB_SET] == 0.0 or (f1 - f0) / h != K
                 or not (f1 <= Fz <= f0)):
@@ -707,7 +713,7 @@ def brush_footprint_kernel(Fz, length, K, n, rd, res, out_a, out_node, phi, tab,
     lay[L_NODES] = 1.0
     if np.isnan(x_c):
         length_b = length
-        x_c = table_nodes_kernel(Fz, K, length, tab, x, fz)
+        x_c = table_nodes_kernel(Fz, K, length, u[U_RL], tab, x, fz)
         lay[L_NODES] = 2.0
     if np.isnan(x_c):
         lay[L_NODES] = 0.0
