@@ -25,7 +25,7 @@ Both FMUs are assembled here the same way (:func:`build_fmu`, :data:`MODELS`):
 ``canGetAndSetFMUstate``/``canSerializeFMUstate`` are declared true only if the caller's state probe
 passes on the freshly built FMU.
 
-Usage: ``tire-fmu build [--out dist/] [--model TireRing|QuarterCar|all] [--parameter-set NAME]``.
+Usage: ``tire-fmu build [--out dist/] [--model TireRing|QuarterCar|Vehicle|all] [--parameter-set NAME]``.
 """
 
 from __future__ import annotations
@@ -96,6 +96,10 @@ MODELS = {
     "QuarterCar": ModelSpec(HERE / "quarter_car_description.py", HERE / "quarter_car_slave.py",
                             (HERE / "quarter_car_model.py", HERE / "fmu_state.py"), (), "quarter_car",
                             ("numpy>=1.24", "scipy>=1.10"), kernels=False),
+    # the vehicle body (issue 23): the quarter car's slave and model classes, subclassed
+    "Vehicle": ModelSpec(HERE / "vehicle_description.py", HERE / "vehicle_slave.py",
+                         (HERE / "vehicle_model.py", HERE / "quarter_car_slave.py", HERE / "quarter_car_model.py",
+                          HERE / "fmu_state.py"), (), "vehicle", ("numpy>=1.24", "scipy>=1.10"), kernels=False),
 }
 
 #: Files of embedded packages that belong in the FMU (code and package data only).

@@ -31,10 +31,11 @@ class QuarterCar(Fmi2Slave):
     license = "MIT"
     log_categories = dict(LOG_CATEGORIES)
     default_experiment = DefaultExperiment(start_time=0.0, stop_time=3.0, step_size=1e-3)
+    TABLE = staticmethod(variable_table)  # the variables to declare (the vehicle body's declaration has its own)
 
     def __init__(self, **kwargs):
         super().__init__(instance_name=kwargs.pop("instance_name", "build"), **kwargs)
-        for var in variable_table():
+        for var in self.TABLE():
             causality, variability, initial = _KINDS[var.causality]
             start = 0.0 if var.causality == "output" else var.start
             kw = {"causality": causality, "variability": variability, "description": var.description,

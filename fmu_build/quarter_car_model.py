@@ -86,21 +86,26 @@ class QuarterCarModel:
         log: callback ``log(status, message)`` receiving every message.
     """
 
+    #: the variable tables of the model (a subclass, the vehicle body, has its own)
+    PARAMETERS, INPUTS, OUTPUTS = PARAMETERS, INPUTS, OUTPUTS
+    #: the shape of the state vector ``_x`` (checked by :meth:`set_state`)
+    STATE_SHAPE = (4,)
+
     def __init__(self, log=None):
         self._log = log
-        self.variables = {**{n: "parameter" for n in PARAMETERS}, **{n: "input" for n in INPUTS},
-                          **{n: "output" for n in OUTPUTS}, "error_message": "local"}
+        self.variables = {**{n: "parameter" for n in self.PARAMETERS}, **{n: "input" for n in self.INPUTS},
+                          **{n: "output" for n in self.OUTPUTS}, "error_message": "local"}
         self._values: dict[str, object] = {}
         self._mode = "instantiated"
         self._failure = ""
         self.time = 0.0
-        self._x = np.zeros(4)  # deviations: d_s, v_s, d_u, v_u
+        self._x = np.zeros(self.STATE_SHAPE)  # quarter car: deviations d_s, v_s, d_u, v_u
         self._cache: dict[float, tuple] = {}
-        for name, (_u, start, _lo, _hi, desc) in PARAMETERS.items():
+        for name, (_u, start, _lo, _hi, desc) in self.PARAMETERS.items():
             self._values[name] = float(start)
-        for name, (_u, start, _lo, _hi, desc) in INPUTS.items():
+        for name, (_u, start, _lo, _hi, desc) in self.INPUTS.items():
             self._values[name] = float(start)
-        for name, (_u, desc) in OUTPUTS.items():
+        for name, (_u, desc) in self.OUTPUTS.items():
             self._values[name] = 0.0
         self._values["error_message"] = ""
         self._update_outputs()
@@ -128,7 +133,7 @@ class QuarterCarModel:
             self._log(status, message)
 
     def _check_parameters(self) -> str:
-        for name, (unit, _start, lo, hi, _desc) in PARAMETERS.items():
+        for name, (unit, _start, lo, hi, _desc) in self.PARAMETERS.items():
             value = self._values[name]
             if not math.isfinite(value):
                 return f"parameter {name!r} = {value!r} {unit} is not finite"
@@ -170,10 +175,14 @@ class QuarterCarModel:
             self._mode, self._failure = "failed", f"initialisation failed: {message}"
             self.report(self._failure)
             return ERROR
-        self._x = np.zeros(4)  # static equilibrium
+        self._x = self.initial_state()
         self._update_outputs()
         self._mode = "stepping"
         return OK
+
+    def initial_state(self) -> np.ndarray:
+        """The state at the end of initialisation: the static equilibrium (all deviations 0)."""
+        return np.zeros(self.STATE_SHAPE)
 
     def reset(self):
         """Back to the instantiated state with the start values, as after construction (fmi2Reset)."""
@@ -205,26 +214,37 @@ class QuarterCarModel:
             return self._fail(f"doStep: currentCommunicationPoint = {current_time!r} s is not the end of the last "
                               f"step, {self.time!r} s (FMI 2.0 steps continue where the last one ended; "
                               f"fmi2SetFMUstate restores an earlier time)")
-        fz = self._values["Fz"]
-        if not math.isfinite(fz):
-            return self._fail(f"doStep at t={current_time!r} s: input 'Fz' = {fz!r} N is not finite")
         try:
-            v = self._values
-            key = float(step_size)
-            if key not in self._cache:
-                if len(self._cache) > 64:  # variable step sizes: keep the cache bounded
-                    self._cache.clear()
-                self._cache[key] = _discretise(v["m_s"], v["m_u"], v["k_s"], v["c_s"], key)
-            _a, _b, phi, gamma = self._cache[key]
-            x = phi @ self._x + gamma * (fz - (v["m_s"] + v["m_u"]) * v["g"])
+            message = self._check_inputs(current_time)
+            if message:
+                return self._fail(message)
+            x = self.advance(float(step_size))
             if not np.all(np.isfinite(x)):
-                return self._fail(f"doStep at t={current_time!r} s: the state became non-finite (Fz = {fz!r} N)")
+                return self._fail(f"doStep at t={current_time!r} s: the state became non-finite")
         except Exception as exc:  # a model failure is an error of the step, never an exception
             return self._fail(f"doStep at t={current_time!r} s: {type(exc).__name__}: {exc}")
         self._x = x
         self._update_outputs()
         self.time = current_time + step_size
         return OK
+
+    def _check_inputs(self, current_time) -> str:
+        """'' if every input is finite, else the message naming the first that is not."""
+        for name, (unit, *_rest) in self.INPUTS.items():
+            value = self._values[name]
+            if not math.isfinite(value):
+                return f"doStep at t={current_time!r} s: input {name!r} = {value!r} {unit} is not finite"
+        return ""
+
+    def advance(self, step_size: float) -> np.ndarray:
+        """The state after one step of ``step_size`` [s] with the inputs held (exact, zero-order hold)."""
+        v = self._values
+        if step_size not in self._cache:
+            if len(self._cache) > 64:  # variable step sizes: keep the cache bounded
+                self._cache.clear()
+            self._cache[step_size] = _discretise(v["m_s"], v["m_u"], v["k_s"], v["c_s"], step_size)
+        _a, _b, phi, gamma = self._cache[step_size]
+        return phi @ self._x + gamma * (v["Fz"] - (v["m_s"] + v["m_u"]) * v["g"])
 
     def get_state(self):
         return {"values": dict(self._values), "mode": self._mode, "failure": self._failure,
@@ -234,7 +254,7 @@ class QuarterCarModel:
         """Restore :meth:`get_state`'s snapshot (the error state too); raises on a malformed one."""
         values, mode, failure = dict(state["values"]), str(state["mode"]), str(state["failure"])
         x, when = np.array(state["x"], dtype=float), float(state["time"])
-        if x.shape != (4,) or set(values) != set(self.variables):
-            raise ValueError("the state's vector or variables do not fit a quarter car")
+        if x.shape != self.STATE_SHAPE or set(values) != set(self.variables):
+            raise ValueError(f"the state's vector or variables do not fit a {type(self).__name__}")
         self._values, self._mode, self._failure, self._x, self.time = values, mode, failure, x, when
         self._cache = {}

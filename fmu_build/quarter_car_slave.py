@@ -19,7 +19,7 @@ from __future__ import annotations
 from typing import Any, NamedTuple
 
 from fmu_build.fmu_state import SlaveStateCalls
-from fmu_build.quarter_car_model import (ERROR, ERROR_MESSAGE_DESCRIPTION, INPUTS, OK, OUTPUTS, PARAMETERS,
+from fmu_build.quarter_car_model import (ERROR, ERROR_MESSAGE_DESCRIPTION, OK,
                                          QuarterCarModel)
 
 #: The log category of each status (the names of ``fmi2_python.c``'s table, as in ``tire_fmu.interface``).
@@ -39,19 +39,20 @@ class QcVariable(NamedTuple):
     description: str
 
 
-def variable_table() -> list[QcVariable]:
-    """The variables in value-reference order (index = valueReference)."""
-    table = [QcVariable(n, "Real", "parameter", u, s, lo, hi, d) for n, (u, s, lo, hi, d) in PARAMETERS.items()]
-    table += [QcVariable(n, "Real", "input", u, s, lo, hi, d) for n, (u, s, lo, hi, d) in INPUTS.items()]
-    table += [QcVariable(n, "Real", "output", u, None, None, None, d) for n, (u, d) in OUTPUTS.items()]
+def variable_table(model=QuarterCarModel) -> list[QcVariable]:
+    """The variables of ``model`` (a class with PARAMETERS, INPUTS, OUTPUTS tables) in value-reference order (index =
+    valueReference)."""
+    table = [QcVariable(n, "Real", "parameter", u, s, lo, hi, d) for n, (u, s, lo, hi, d) in model.PARAMETERS.items()]
+    table += [QcVariable(n, "Real", "input", u, s, lo, hi, d) for n, (u, s, lo, hi, d) in model.INPUTS.items()]
+    table += [QcVariable(n, "Real", "output", u, None, None, None, d) for n, (u, d) in model.OUTPUTS.items()]
     table.append(QcVariable("error_message", "String", "local", None, "", None, None, ERROR_MESSAGE_DESCRIPTION))
     return table
 
 
-def fmi_metadata() -> dict[str, dict]:
-    """name -> {unit, min, max, description} of every variable (read by ``fmu_build.build``)."""
+def fmi_metadata(model=QuarterCarModel) -> dict[str, dict]:
+    """name -> {unit, min, max, description} of every variable of ``model`` (read by ``fmu_build.build``)."""
     return {v.name: {"unit": v.unit, "min": v.minimum, "max": v.maximum, "description": v.description}
-            for v in variable_table()}
+            for v in variable_table(model)}
 
 
 class QuarterCarSlave(SlaveStateCalls):
@@ -63,15 +64,16 @@ class QuarterCarSlave(SlaveStateCalls):
     """
 
     STATE_FORMAT, STATE_KEY = "QuarterCar", "model"
+    MODEL = QuarterCarModel  # the model class behind the slave (the vehicle body's slave subclasses this one)
 
     def __init__(self, instance_name: str, config: dict):
         self.instance_name = instance_name
         self.guid = config["guid"]
         self.package = config["package"]
         self.messages: list[tuple[int, str, str]] = []  # drained by the native layer after every call
-        self.model = QuarterCarModel(log=self._log)
+        self.model = self.MODEL(log=self._log)
         self._state_owner = self.model                  # the FMU state is the model's (SlaveStateCalls)
-        self.variables = variable_table()
+        self.variables = variable_table(self.MODEL)
         self._get = {t: {} for t in ("Real", "Integer", "Boolean", "String")}
         self._set = {t: {} for t in ("Real", "Integer", "Boolean", "String")}
         for vr, var in enumerate(self.variables):

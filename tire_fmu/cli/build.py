@@ -7,11 +7,11 @@ import argparse
 
 def add_subcommands(subparsers) -> None:
     """Add ``build`` to the main CLI's sub-parser group (sets ``func``)."""
-    p = subparsers.add_parser("build", help="build dist/TireRing.fmu (and the QuarterCar demo FMU)",
+    p = subparsers.add_parser("build", help="build dist/TireRing.fmu (and the QuarterCar and Vehicle FMUs)",
                               description="Build the FMI 2.0 co-simulation FMUs on the project's FMI layer and "
                                           "post-process their modelDescription.xml (units, ranges, ModelStructure, GUID).")
     p.add_argument("--out", default="dist", help="output directory (default: dist/)")
-    p.add_argument("--model", default="TireRing", choices=["TireRing", "QuarterCar", "all"],
+    p.add_argument("--model", default="TireRing", choices=["TireRing", "QuarterCar", "Vehicle", "all"],
                    help="which FMU to build (default: TireRing)")
     p.add_argument("--parameter-set", default=None, metavar="NAME",
                    help="TireRing: the built-in parameter set whose values are the FMU's start values "

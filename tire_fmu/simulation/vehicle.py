@@ -1,0 +1,307 @@
+"""The full vehicle (issue 23): the Vehicle body FMU on four TireRing FMUs, as an SSP 1.0 package, and three masters.
+
+The system (:func:`vehicle_system`): components ``body`` (``Vehicle.fmu``) and ``tire_fl``, ``tire_fr``,
+``tire_rl``, ``tire_rr`` (four instances of ``TireRing.fmu``, spin_mode 'speed': the body integrates the wheel
+spin). Connections per wheel w: body ``axle_x_w``, ``axle_y_w``, ``axle_z_w``, ``speed_w``, ``lateral_velocity_w``,
+``camber_w``, ``yaw_rate_w``, ``spin_speed_w`` -> the tire's inputs of the same name; the tire's ``Fx``, ``Fy``,
+``Fz``, ``Mx``, ``My``, ``Mz`` -> body ``Fx_w`` ... ``Mz_w``. Every tire gets the same ``road_profile``: the world
+road, sampled by each tire at its own world x, y (README, "World road").
+
+Static start: the body's static corner loads are closed-form (:func:`fmu_build.vehicle_model.static_loads`); the
+wheel-centre heights that carry them (``axle_z0_front``/``rear``) are found on a tire FMU's static equilibrium in
+initialisation mode (:func:`tire_fmu.simulation.cosim.static_axle_height`) when the package is written, and the
+wheels' free-rolling spin there gives the body's ``rolling_radius`` = speed / omega; so every master starts the
+coupled system in its equilibrium without iterating.
+
+Masters (:func:`run_package`): ``"project"``, this module's fixed-step master over fmpy's FMU2Slave (``jacobi``:
+every FMU steps [t_k, t_k + h] on the outputs of t_k, one step of delay each way, as libcosim's and Ecos's fixed-step
+algorithms; ``gauss_seidel``: in document order, body first, so the tires see the body's outputs of t_k + h);
+``"libcosim"`` (libcosimpy's SSP loader, fixed step); ``"ecospy"`` (Ecos's SSP loader, fixed step).
+"""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+from typing import Any, Mapping, Sequence
+
+import numpy as np
+
+from .ssp import Component, System, read_package, write_package
+
+WHEELS = ("fl", "fr", "rl", "rr")
+BODY_TO_TIRE = ("axle_x", "axle_y", "axle_z", "speed", "lateral_velocity", "camber", "yaw_rate")
+TIRE_TO_BODY = ("Fx", "Fy", "Fz", "Mx", "My", "Mz")
+#: the spin exchange: the tires integrate the spin (body parameter spin_in_body = 0, tire spin_mode 'torque') or the
+#: body does (1, 'speed'); (body output -> tire input, tire output -> body input)
+SPIN_LINKS = {"torque": (("wheel_torque", "drive_torque"), ("omega", "omega")),
+              "speed": (("spin_speed", "spin_speed"), ("My", "My"))}
+MASTERS = ("project", "libcosim", "ecospy")
+COUPLINGS = ("jacobi", "gauss_seidel")
+
+
+def body_defaults() -> dict[str, float]:
+    """The Vehicle FMU's parameter start values (the C-segment car of ``fmu_build/vehicle_model.py``)."""
+    from fmu_build.vehicle_model import PARAMETERS
+
+    return {name: spec[1] for name, spec in PARAMETERS.items()}
+
+
+def static_start(body: Mapping[str, float], tire: Mapping[str, Any], tire_fmu: str | Path) -> dict[str, float]:
+    """``axle_z0_front``, ``axle_z0_rear`` [m] and ``rolling_radius`` [m]: the tire's static equilibrium under the
+    body's static corner loads at ``initial_speed`` (module docstring), on a flat road. With the speed driver on,
+    the front (driven) wheels are searched again under the cruise torque the body starts with
+    (``VehicleModel._cruise_torque``: drag plus the free-rolling resistance), which changes their F_z at a given
+    height by ~2 N."""
+    from fmu_build.vehicle_model import static_loads
+
+    from .fmu_runner import FmuRunner
+
+    full = {**body_defaults(), **body}
+    loads = static_loads(full)[1]
+    speed = float(full["initial_speed"])
+    flat = {k: v for k, v in tire.items() if k not in ("road_profile", "spin_mode")}
+    runner = FmuRunner(tire_fmu, instance_name="statics")
+    try:
+        front = _static_point(runner, flat, float(loads[0]), speed, 0.0)
+        rear = _static_point(runner, flat, float(loads[2]), speed, 0.0)
+        radius = speed / front["omega"] if speed > 0 and front["omega"] > 0 else full["rolling_radius"]
+        if full["driver_speed"] > 0 and full["spin_in_body"] < 0.5:
+            drag = 0.5 * full["air_density"] * full["cd_area"] * speed ** 2
+            torque = (drag - 2 * front["Fx"] - 2 * rear["Fx"]) * radius      # My = 0 at zero torque
+            front = _static_point(runner, flat, float(loads[0]), speed, torque / 2)
+    finally:
+        runner.close()
+    return {"axle_z0_front": front["axle_z"], "axle_z0_rear": rear["axle_z"], "rolling_radius": radius}
+
+
+def _static_point(runner, tire: Mapping[str, Any], load: float, speed: float, torque: float) -> dict[str, float]:
+    """The axle height carrying ``load`` [N] at ``speed`` [m/s] under ``drive_torque`` [N.m] and the tire's Fx, omega
+    there (the runner's static equilibrium in initialisation mode)."""
+    from ..models import statics
+    from .runner import free_radius
+
+    runner.enter_initialisation(tire)
+    inputs = {"speed": speed, "axle_x": 0.0, "road_height": 0.0, "drive_torque": torque}
+
+    def fz(z):
+        runner.set({**inputs, "axle_z": z})
+        return runner.get(["Fz"])["Fz"]
+
+    z = statics.axle_height_for_load(fz, load, free_radius(tire))
+    runner.set({**inputs, "axle_z": z})
+    return {"axle_z": z, **runner.get(["Fx", "omega"])}
+
+
+def vehicle_system(body: Mapping[str, float], tire: Mapping[str, Any], stop_time: float,
+                   name: str = "vehicle") -> System:
+    """The SSP system of the body and four tires (module docstring) with the given parameter bindings."""
+    from fmu_build.vehicle_model import INPUTS, OUTPUTS
+
+    spin = "speed" if body.get("spin_in_body", 0.0) > 0.5 else "torque"
+    (b_out, t_in), (t_out, b_in) = SPIN_LINKS[spin]
+    body_con = {**{n: "input" for n in INPUTS}, **{n: "output" for n in OUTPUTS}, **{n: "parameter" for n in body}}
+    comps = [Component("body", "resources/Vehicle.fmu", dict(body), body_con)]
+    tire_con = {**{n: "input" for n in BODY_TO_TIRE + (t_in,)}, **{n: "output" for n in TIRE_TO_BODY + (t_out,)},
+                **{n: "parameter" for n in tire}}
+    connections = []
+    for w in WHEELS:
+        comps.append(Component(f"tire_{w}", "resources/TireRing.fmu", {**tire, "spin_mode": spin},
+                               {**tire_con, "spin_mode": "parameter"}))
+        connections += [("body", f"{n}_{w}", f"tire_{w}", n) for n in BODY_TO_TIRE]
+        connections += [(f"tire_{w}", n, "body", f"{n}_{w}") for n in TIRE_TO_BODY]
+        connections += [("body", f"{b_out}_{w}", f"tire_{w}", t_in)]
+        if t_out != "My":
+            connections += [(f"tire_{w}", t_out, "body", f"{b_in}_{w}")]
+    return System(name, comps, connections, 0.0, float(stop_time))
+
+
+def write_vehicle_package(folder: str | Path, body: Mapping[str, float], tire: Mapping[str, Any], stop_time: float,
+                          tire_fmu: str | Path | None = None, body_fmu: str | Path | None = None) -> Path:
+    """Write the SSP package (folder + ``.ssp``) of the vehicle with its static start; returns the ``.ssd`` path.
+
+    Args:
+        folder: package folder (replaced).
+        body: Vehicle parameters that differ from the FMU's start values (driver, speed, ...).
+        tire: TireRing parameters (``parameter_set``, ``road_profile``, ...) of all four tires.
+        stop_time: the default experiment's stop time [s].
+        tire_fmu, body_fmu: FMU paths (default: the cached builds of the current sources).
+    """
+    from .fmu_cache import ensure_fmu
+
+    tire_fmu = Path(tire_fmu) if tire_fmu else ensure_fmu("TireRing")
+    body_fmu = Path(body_fmu) if body_fmu else ensure_fmu("Vehicle")
+    full_body = {**dict(body), **static_start(body, tire, tire_fmu)}
+    system = vehicle_system(full_body, tire, stop_time, name=Path(folder).name)
+    return write_package(folder, system, {"Vehicle.fmu": body_fmu, "TireRing.fmu": tire_fmu})
+
+
+# ---- the project's master -------------------------------------------------------------------------------------
+class ProjectMaster:
+    """Fixed-step master over fmpy's FMU2Slave (through :class:`~tire_fmu.simulation.fmu_runner.FmuRunner`) for an
+    SSP system of Real connections (module docstring for the coupling schemes)."""
+
+    def __init__(self, package: str | Path, coupling: str = "jacobi"):
+        from .fmu_runner import FmuRunner
+
+        if coupling not in COUPLINGS:
+            raise ValueError(f"coupling = {coupling!r} must be one of {COUPLINGS}")
+        self.system = read_package(package)
+        self.coupling = coupling
+        t0 = time.perf_counter()
+        self.runners = {c.name: FmuRunner(self.system.root / c.source, instance_name=c.name)
+                        for c in self.system.components}
+        self.instantiate_s = time.perf_counter() - t0
+        self.order = [c.name for c in self.system.components]
+        # per destination: [(source, [source value references], [destination value references])]
+        self.links: dict[str, list[tuple[str, list[int], list[int]]]] = {n: [] for n in self.order}
+        grouped: dict[tuple[str, str], tuple[list[int], list[int]]] = {}
+        for a, ac, b, bc in self.system.connections:
+            src, dst = grouped.setdefault((a, b), ([], []))
+            src.append(self.runners[a].var(ac).vr)
+            dst.append(self.runners[b].var(bc).vr)
+        for (a, b), (src, dst) in grouped.items():
+            self.links[b].append((a, src, dst))
+
+    def _exchange(self, names: Sequence[str]) -> None:
+        for name in names:
+            for src, svr, dvr in self.links[name]:
+                self.runners[name].fmu.setReal(dvr, self.runners[src].fmu.getReal(svr))
+
+    def initialise(self) -> float:
+        """Parameters, initialisation mode, two passes of the exchange (outputs computed in initialisation mode
+        reach every input), exit; returns its wall time [s]."""
+        t0 = time.perf_counter()
+        for comp in self.system.components:
+            self.runners[comp.name].enter_initialisation(comp.parameters, self.system.start_time)
+        for _ in range(2):
+            self._exchange(self.order)
+        for name in self.order:
+            self.runners[name].exit_initialisation()
+        self._exchange(self.order)
+        return time.perf_counter() - t0
+
+    def run(self, duration: float, dt: float, record: Sequence[str]) -> dict[str, np.ndarray]:
+        """Step ``duration`` [s] at ``dt`` [s]; returns ``time`` and each recorded ``component.variable`` (n + 1,)
+        with sample 0 after initialisation, and the wall times ``stepping_s``, ``initialise_s``, ``instantiate_s``."""
+        n = int(round(duration / dt))
+        initialise_s = self.initialise()
+        rec_vr = {name: [] for name in self.order}
+        for item in record:
+            comp, var = item.split(".", 1)
+            rec_vr[comp].append(self.runners[comp].var(var).vr)
+        data = np.empty((n + 1, len(record)))
+        data[0] = self._record(rec_vr)
+        t0 = time.perf_counter()
+        for k in range(n):
+            t = self.system.start_time + k * dt
+            if self.coupling == "jacobi":
+                for name in self.order:
+                    self.runners[name]._call("fmi2DoStep", self.runners[name].fmu.doStep, t, dt, True, time=t)
+                self._exchange(self.order)
+            else:
+                for name in self.order:
+                    self._exchange([name])
+                    self.runners[name]._call("fmi2DoStep", self.runners[name].fmu.doStep, t, dt, True, time=t)
+            data[k + 1] = self._record(rec_vr)
+        stepping = time.perf_counter() - t0
+        out = {item: data[:, i] for i, item in enumerate(record)}
+        out.update(time=self.system.start_time + np.arange(n + 1) * dt, stepping_s=stepping,
+                   initialise_s=initialise_s, instantiate_s=self.instantiate_s)
+        return out
+
+    def _record(self, rec_vr: Mapping[str, list[int]]) -> list[float]:
+        row: list[float] = []
+        for name in self.order:
+            if rec_vr[name]:
+                row += self.runners[name].fmu.getReal(rec_vr[name])
+        return row
+
+    def close(self) -> None:
+        for runner in self.runners.values():
+            runner.close()
+
+
+def _record_order(record: Sequence[str], order: Sequence[str]) -> list[str]:
+    """``record`` sorted by component in ``order`` (the project master reads component by component)."""
+    return sorted(record, key=lambda item: (order.index(item.split(".", 1)[0]), record.index(item)))
+
+
+def run_package(package: str | Path, duration: float, dt: float, record: Sequence[str], master: str = "project",
+                coupling: str = "jacobi") -> dict[str, Any]:
+    """Run an SSP package in one of :data:`MASTERS`; returns the recorded signals (``component.variable`` ->
+    (n + 1,), sample 0 after initialisation), ``time`` and ``stepping_s`` (wall time of the stepping) [s]."""
+    if master == "project":
+        pm = ProjectMaster(package, coupling)
+        try:
+            return pm.run(duration, dt, _record_order(record, pm.order))
+        finally:
+            pm.close()
+    if coupling != "jacobi":
+        raise ValueError(f"master {master!r} runs its own fixed-step (Jacobi) algorithm, not {coupling!r}")
+    if master == "libcosim":
+        return _run_libcosim(package, duration, dt, record)
+    if master == "ecospy":
+        return _run_ecospy(package, duration, dt, record)
+    raise ValueError(f"master = {master!r} must be one of {MASTERS}")
+
+
+def _vr_table(package: str | Path) -> dict[str, dict[str, int]]:
+    from fmpy import read_model_description
+
+    system = read_package(package)
+    return {c.name: {v.name: v.valueReference for v in read_model_description(
+        str(system.root / c.source)).modelVariables} for c in system.components}
+
+
+def _run_libcosim(package, duration: float, dt: float, record: Sequence[str]) -> dict[str, Any]:
+    from libcosimpy.CosimEnums import CosimVariableType
+    from libcosimpy.CosimExecution import CosimExecution
+    from libcosimpy.CosimObserver import CosimObserver
+
+    ssd_dir = str(read_package(package).root)
+    vrs = _vr_table(package)
+    ex = CosimExecution.from_ssp_file(ssd_dir, step_size=int(round(dt * 1e9)))
+    n = int(round(duration / dt))
+    obs = CosimObserver.create_time_series(buffer_size=n + 10)
+    ex.add_observer(obs)
+    index = {}
+    for item in record:
+        comp, var = item.split(".", 1)
+        index[item] = (ex.slave_index_from_instance_name(comp), vrs[comp][var])
+        obs.start_time_series(*index[item], CosimVariableType.REAL)
+    t0 = time.perf_counter()
+    ok = ex.step(1)                                            # initialisation + the first step
+    ok = ok and ex.simulate_until(int(round(duration * 1e9)))
+    stepping = time.perf_counter() - t0
+    if not ok:
+        raise RuntimeError(f"libcosim stopped before t = {duration} s (see its log)")
+    out: dict[str, Any] = {}
+    for item in record:
+        _steps, times, values = obs.time_series_real_samples(*index[item], from_step=0, sample_count=n + 1)
+        out[item] = np.asarray(values, dtype=float)
+        out["time"] = np.asarray(times, dtype=float) * 1e-9
+    out["stepping_s"] = stepping
+    return out
+
+
+def _run_ecospy(package, duration: float, dt: float, record: Sequence[str]) -> dict[str, Any]:
+    from ecospy import EcosSimulation
+
+    ssd_dir = str(read_package(package).root)
+    n = int(round(duration / dt))
+    out: dict[str, Any] = {item: np.empty(n + 1) for item in record}
+    keys = {item: item.replace(".", "::", 1) for item in record}
+    with EcosSimulation(ssp_path=ssd_dir, step_size=dt) as sim:
+        sim.init()
+        for item in record:
+            out[item][0] = sim.get_real(keys[item])
+        t0 = time.perf_counter()
+        for k in range(n):
+            sim.step()
+            for item in record:
+                out[item][k + 1] = sim.get_real(keys[item])
+        out["stepping_s"] = time.perf_counter() - t0
+        sim.terminate()
+    out["time"] = np.arange(n + 1) * dt
+    return out
