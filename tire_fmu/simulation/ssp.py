@@ -23,6 +23,9 @@ NS = {"ssd": "http://ssp-standard.org/SSP1/SystemStructureDescription",
       "ssv": "http://ssp-standard.org/SSP1/SystemStructureParameterValues"}
 SSD_NAME = "SystemStructure.ssd"
 FMU_TYPE = "application/x-fmu-sharedlibrary"
+#: the name of every component's inline parameter set: Ecos applies the bindings of the set named in
+#: ``init(parameter_set=...)`` (one name for all components = one initialisation), libcosim applies them all
+PARAMETER_SET = "initial_values"
 
 
 class SspError(ValueError):
@@ -75,7 +78,7 @@ def _component_element(elements: ET.Element, comp: Component) -> None:
     if comp.parameters:
         values = ET.SubElement(ET.SubElement(ET.SubElement(el, _q("ssd", "ParameterBindings")),
                                              _q("ssd", "ParameterBinding")), _q("ssd", "ParameterValues"))
-        pset = ET.SubElement(values, _q("ssv", "ParameterSet"), version="1.0", name=f"{comp.name}_parameters")
+        pset = ET.SubElement(values, _q("ssv", "ParameterSet"), version="1.0", name=PARAMETER_SET)
         params = ET.SubElement(pset, _q("ssv", "Parameters"))
         for name, value in comp.parameters.items():
             _value_element(ET.SubElement(params, _q("ssv", "Parameter"), name=name), value)

@@ -27,7 +27,7 @@ from typing import Any, Mapping, Sequence
 
 import numpy as np
 
-from .ssp import Component, System, read_package, write_package
+from .ssp import PARAMETER_SET, Component, System, read_package, write_package
 
 WHEELS = ("fl", "fr", "rl", "rr")
 BODY_TO_TIRE = ("axle_x", "axle_y", "axle_z", "speed", "lateral_velocity", "camber", "yaw_rate")
@@ -257,8 +257,10 @@ def _vr_table(package: str | Path) -> dict[str, dict[str, int]]:
 def _run_libcosim(package, duration: float, dt: float, record: Sequence[str]) -> dict[str, Any]:
     from libcosimpy.CosimEnums import CosimVariableType
     from libcosimpy.CosimExecution import CosimExecution
+    from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
     from libcosimpy.CosimObserver import CosimObserver
 
+    log_output_level(CosimLogLevel.WARNING)
     ssd_dir = str(read_package(package).root)
     vrs = _vr_table(package)
     ex = CosimExecution.from_ssp_file(ssd_dir, step_size=int(round(dt * 1e9)))
@@ -278,9 +280,12 @@ def _run_libcosim(package, duration: float, dt: float, record: Sequence[str]) ->
         raise RuntimeError(f"libcosim stopped before t = {duration} s (see its log)")
     out: dict[str, Any] = {}
     for item in record:
-        _steps, times, values = obs.time_series_real_samples(*index[item], from_step=0, sample_count=n + 1)
-        out[item] = np.asarray(values, dtype=float)
-        out["time"] = np.asarray(times, dtype=float) * 1e-9
+        # libcosimpy 0.0.6 trims its sample arrays by the count of step numbers equal to 0, so a read from step 0
+        # always loses its last sample: read steps 0 .. n - 1, then step n alone
+        times, _steps, values = obs.time_series_real_samples(*index[item], from_step=0, sample_count=n + 1)
+        last_t, _s, last = obs.time_series_real_samples(*index[item], from_step=n, sample_count=1)
+        out[item] = np.asarray(list(values) + list(last), dtype=float)
+        out["time"] = np.asarray(list(times) + list(last_t), dtype=float) * 1e-9
     out["stepping_s"] = stepping
     return out
 
@@ -293,7 +298,7 @@ def _run_ecospy(package, duration: float, dt: float, record: Sequence[str]) -> d
     out: dict[str, Any] = {item: np.empty(n + 1) for item in record}
     keys = {item: item.replace(".", "::", 1) for item in record}
     with EcosSimulation(ssp_path=ssd_dir, step_size=dt) as sim:
-        sim.init()
+        sim.init(parameter_set=PARAMETER_SET)
         for item in record:
             out[item][0] = sim.get_real(keys[item])
         t0 = time.perf_counter()

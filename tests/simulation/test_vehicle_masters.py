@@ -1,0 +1,97 @@
+"""The vehicle's SSP 1.0 package (issue 23) in three masters: the project's fixed-step master over fmpy, libcosim
+(libcosimpy's SSP loader) and Ecos (ecospy's SSP loader), on 0.3 s of the left-cleat event at 60 km/h.
+
+Tolerance, from the coupling scheme: all three masters run Jacobi at h = 1 ms (every FMU steps on the outputs of the
+last communication point; libcosim's and Ecos's fixed-step algorithms, the project master's ``jacobi``). Two such
+runs can differ only through the initial exchange (which tire outputs of initialisation the body sees in its first
+step), i.e. by less than a shift of one step of delay in the exchanged signals, whose effect on a signal y is
+bounded by h max |dy/dt| over the run. The project master's Gauss-Seidel differs from its Jacobi by one step of delay
+in the tire inputs: its exchanged tire loads are held to the same bound (the body's states, which integrate that
+difference, are reported, not asserted). Measured: the Jacobi masters agree far inside the bound (tire Fz to
+~0.1 N against a 4 kN event, 1e-4 of the bound), Gauss-Seidel's loads at 0.2-0.45 of it.
+
+Each foreign master runs in a subprocess (a crash shows as a return code, never in the test run)."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+import textwrap
+
+import numpy as np
+import pytest
+
+from tire_fmu.scenarios.vehicle import scenario_settings
+from tire_fmu.simulation.ssp import NS, read_package
+from tire_fmu.simulation.vehicle import write_vehicle_package
+
+SIGNALS = ["tire_fl.Fz", "tire_rl.Fz", "tire_fr.Fz", "body.heave", "body.pitch", "body.roll", "body.vx"]
+DURATION, DT = 0.3, 1e-3
+
+RUN = """
+import sys, numpy as np
+from tire_fmu.simulation.vehicle import run_package
+package, master, coupling, out = sys.argv[1:5]
+signals = sys.argv[5:]
+r = run_package(package, {duration}, {dt}, signals, master=master, coupling=coupling)
+np.savez(out, time=r["time"], stepping_s=r["stepping_s"], **{{k: r[k] for k in signals}})
+print("DONE")
+"""
+
+
+@pytest.fixture(scope="module")
+def package(tmp_path_factory):
+    tmp = tmp_path_factory.mktemp("vehicle_ssp")
+    spec = {"kind": "vehicle", "manoeuvre": {"type": "bump", "speed_kmh": 60.0, "cleat_distance_m": 0.6}}
+    settings = scenario_settings(spec, tmp)
+    return write_vehicle_package(tmp / "bump_ssp", settings["body"], settings["tire"], DURATION).parent
+
+
+def _run(package, master, coupling, tmp_path):
+    out = tmp_path / f"{master}_{coupling}.npz"
+    code = textwrap.dedent(RUN.format(duration=DURATION, dt=DT))
+    proc = subprocess.run([sys.executable, "-c", code, str(package), master, coupling, str(out), *SIGNALS],
+                          capture_output=True, text=True, timeout=600)
+    assert proc.returncode == 0 and "DONE" in proc.stdout, proc.stdout[-2000:] + proc.stderr[-3000:]
+    return dict(np.load(out))
+
+
+def test_the_package_is_ssp_1_0_with_connections_and_parameter_bindings(package):
+    system = read_package(package)
+    assert [c.name for c in system.components] == ["body", "tire_fl", "tire_fr", "tire_rl", "tire_rr"]
+    # per wheel: 7 kinematic signals + the spin link to the tire, 6 loads + omega back
+    assert len(system.connections) == 4 * (7 + 1 + 6 + 1)
+    text = (package / "SystemStructure.ssd").read_text()
+    assert 'version="1.0"' in text and NS["ssd"] in text and "ssv:ParameterSet" in text
+    body = system.components[0].parameters
+    assert 0.28 < body["axle_z0_front"] < 0.32 and body["driver_speed"] == pytest.approx(60 / 3.6)
+    assert all(c.parameters["spin_mode"] == "torque" for c in system.components[1:])
+    assert (package.with_suffix(".ssp")).is_file()
+
+
+def test_masters_agree_within_one_step_of_delay(package, tmp_path):
+    pytest.importorskip("libcosimpy")
+    pytest.importorskip("ecospy")
+    ref = _run(package, "project", "jacobi", tmp_path)
+    report = {}
+    others = {m: _run(package, m, c, tmp_path) for m, c in (("libcosim", "jacobi"), ("ecospy", "jacobi"),
+                                                           ("project", "gauss_seidel"))}
+    fz_rate = max(np.max(np.abs(np.diff(ref[n]))) / DT for n in SIGNALS if n.endswith(".Fz"))
+    for name in SIGNALS:
+        y = ref[name]
+        # h max |dy/dt|; for the tire loads the largest of the four (a wheel off the cleat sees the delay of the
+        # loads the cleat excites, through the body)
+        bound = DT * (fz_rate if name.endswith(".Fz") else np.max(np.abs(np.diff(y))) / DT)
+        report[name] = {m: float(np.max(np.abs(r[name] - y))) for m, r in others.items()} | {"bound": bound}
+        for master, rec in others.items():
+            assert rec[name].shape == y.shape, (master, name)
+            if master == "project" and not name.endswith(".Fz"):
+                continue   # Gauss-Seidel: the bound is for the exchanged loads; the body's states integrate the
+                #            loads' one-step difference (measured at 0.7-1.0 of h max |dy/dt|, reported only)
+            assert np.max(np.abs(rec[name] - y)) <= bound, (master, name, np.max(np.abs(rec[name] - y)), bound)
+    # the two foreign Jacobi masters run the same algorithm: far inside the bound (0.1 % of it)
+    for name in ("tire_fl.Fz", "tire_rl.Fz"):
+        bound = np.max(np.abs(np.diff(ref[name])))
+        assert np.max(np.abs(others["libcosim"][name] - ref[name])) <= 1e-3 * bound
+        assert np.max(np.abs(others["ecospy"][name] - ref[name])) <= 1e-3 * bound
+    print("AGREEMENT", report)
