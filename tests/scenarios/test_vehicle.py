@@ -42,3 +42,60 @@ def test_vehicle_bump_static_loads_rear_delay_and_weight(tmp_path):
     assert s["checks_passed"] and s["real_time_factor"] > 0
     csv = (tmp_path / "out" / "bump.csv").read_text().splitlines()
     assert len(csv) == 1 + 1201 and csv[0].startswith("time [s],x [m]")
+
+
+def test_vehicle_braking_to_standstill_bounded_by_mu_g(tmp_path):
+    # 40 km/h (the scenario file brakes from 100 km/h): 1.4 s of braking at 0.8 g
+    path = _write(tmp_path, "braking", {"type": "braking", "speed_kmh": 40.0, "target_deceleration_g": 0.8,
+                                        "brake_start_s": 0.1}, 1.8)
+    s = run_scenario(path, tmp_path / "out")
+    g, v0 = 9.81, 40 / 3.6
+    assert s["mu"] == 1.0 and s["stopped"]
+    # a friction-limited car cannot brake harder than mu g (+ the drag's share, 0.02 m/s2 at 40 km/h)
+    assert s["mfdd_m_s2"] <= s["mu"] * g + 0.05 and s["mean_deceleration_m_s2"] <= s["mu"] * g
+    # the brakes are sized for 0.8 g (ideal distribution): within 10 %
+    assert abs(s["mfdd_m_s2"] / (0.8 * g) - 1.0) <= 0.10
+    # second route: a stop at the fully developed deceleration after a linear build-up of t_b = 0.15 s (the body's
+    # brake_ramp), s = v0 t_b / 2 + v0^2 / (2 MFDD) (ISO 611 braking distance with build-up time); 5 % for the
+    # pitch transient and the creep of the last 0.05 m/s
+    assert s["stopping_distance_m"] == pytest.approx(v0 * 0.15 / 2 + v0 ** 2 / (2 * s["mfdd_m_s2"]), rel=0.05)
+    assert s["peak_slip_ratio"] < 0 and s["checks_passed"]
+
+
+def test_vehicle_step_steer_iso7401_response(tmp_path):
+    path = _write(tmp_path, "step_steer", {"type": "step_steer", "speed_kmh": 80.0, "steering_wheel_deg": 19.0,
+                                           "steer_start_s": 0.2}, 1.5)
+    s = run_scenario(path, tmp_path / "out")
+    # steady turning: r = a_y / u (2 %), and the linear bicycle model with the run's cornering stiffness (10 %)
+    assert s["steady_turn_ok"] and s["bicycle_ok"]
+    assert abs(s["steady_yaw_rate_deg_s"] / s["bicycle_yaw_rate_deg_s"] - 1.0) <= 0.10
+    # a left step turns left with about 4 m/s2 (the step of the scenario file)
+    assert 2.5 < s["steady_lateral_acc_m_s2"] < 5.0 and s["steady_yaw_rate_deg_s"] > 0
+    # ISO 7401 figures exist and order: response time before the peak; overshoot small for this damped car
+    assert 0.0 < s["response_time_s"] < s["peak_response_time_s"] < 1.0
+    assert 0.0 <= s["yaw_rate_overshoot"] < 0.3
+
+
+def test_vehicle_steady_circle_iso4138_understeer_gradient(tmp_path):
+    path = _write(tmp_path, "circle", {"type": "steady_circle", "speed_kmh": 30.0, "radius_m": 30.0,
+                                       "speed_rate_m_s2": 1.0, "fit_from_s": 1.2}, 3.0)
+    s = run_scenario(path, tmp_path / "out")
+    # the path: within 1 % of the 30 m radius over the fit
+    lo, hi = s["path_radius_range_m"]
+    assert 29.7 < lo <= hi < 30.3
+    # at the actual radius the steer is the Ackermann angle plus K a_y / g: intercept 0 (0.05 deg), and the
+    # steady-state identity delta_f - L / R = alpha_f - alpha_r holds with the tires' own slip angles (0.02 deg)
+    assert abs(s["intercept_deg"]) <= 0.05 and s["bicycle_identity_max_error_deg"] <= 0.02
+    assert math.isfinite(s["understeer_gradient_deg_per_g"]) and abs(s["understeer_gradient_deg_per_g"]) < 5.0
+    assert s["checks_passed"]
+
+
+def test_vehicle_rough_road_psd_and_weight(tmp_path):
+    path = _write(tmp_path, "rough", {"type": "rough_road", "speed_kmh": 60.0}, 1.0)
+    s = run_scenario(path, tmp_path / "out")
+    # the road has zero mean: the mean total Fz is the weight (1 %)
+    assert abs(s["total_Fz_mean_rel_error"]) <= 0.01 and s["weight_N"] == pytest.approx(total_mass({}) * 9.81)
+    f, p = np.array(s["psd_frequency_hz"]), np.array(s["psd_m2_s4_per_hz"])
+    assert s["body_acc_rms_m_s2"] > 0 and s["real_time_factor"] > 0
+    assert "psd_peak_ok" not in s            # a 1 s run cannot resolve the 1.3 Hz body mode: the file's 8 s does
+    assert len(f) == len(p) > 0
