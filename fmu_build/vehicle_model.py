@@ -108,12 +108,14 @@ PARAMETERS = {
                      "wheel_torque_w out, omega_w in). 0 is the default: with a Jacobi master at 1 ms the spin held "
                      "over the step against the tire's rim-belt torsion spring grows a 40 Hz oscillation (measured, "
                      "e-fold ~ 30 ms; stable with Gauss-Seidel, body first)"),
-    "brake_smoothing_speed": ("m/s", 0.05, 1e-4, 10.0, "spin_in_body = 0: the brake torque is -T_b "
-                              "clip(V / this, -1, 1) on the wheel centre's speed V (not on the tire's omega: through "
-                              "the rim inertia I_ay that feedback is explicitly stable only for a smoothing above "
-                              "h T_b / I_ay ~ 3 rad/s, a 1 m/s creep at the stop; through the car's mass, h 4 T_b / "
-                              "(this m R) < 1 needs > 0.012 m/s). A brake above the friction limit would turn a "
-                              "locked wheel backwards (no lock clamp in the tire's spin): not for wheel-lock studies"),
+    "brake_smoothing_speed": ("rad/s", 5.0, 1e-3, 100.0, "spin_in_body = 0: the brake torque is -T_b "
+                              "clip(omega / this, -1, 1) on the tire's rim spin omega of the last exchange, a "
+                              "viscous rim brake below it. Explicit stability of that feedback through the rim "
+                              "inertia needs h T_b / (this I_ay) < 1 (h = 1 ms, T_b <= 1500 N.m, I_ay = 0.455 "
+                              "kg.m2: > 3.3 rad/s); the car then creeps to rest from ~ this x R (1.6 m/s) with a "
+                              "time constant ~ this R / a (0.2 s). On the wheel-centre speed instead, the brake "
+                              "drives the rim at standstill and the rim on the tread spring oscillates (measured: "
+                              "+-8 kN after the stop); a Coulomb brake on the rim belongs in the tire"),
     "driver_speed": ("m/s", 0.0, 0.0, 100.0, "Driver: target speed at t = 0 (0 = no speed control)"),
     "driver_acceleration": ("m/s2", 0.0, -10.0, 10.0, "Driver: rate of the target speed (ISO 4138 slow ramp)"),
     "driver_speed_gain": ("N.m.s/m", 600.0, 0.0, 1e5, "Driver: proportional gain, front-axle torque per m/s"),
@@ -414,7 +416,7 @@ class VehicleModel(QuarterCarModel):
             v[f"axle_x_{w}"], v[f"axle_y_{w}"] = X + c * xc - s * yc, Y + s * xc + c * yc
             v[f"axle_z_{w}"], v[f"speed_{w}"], v[f"lateral_velocity_{w}"] = k["z0"][i] + x[3 + i], vx_w, vy_w
             v[f"camber_{w}"], v[f"yaw_rate_{w}"], v[f"spin_speed_{w}"] = camber, r, x[SPIN.start + i]
-            v[f"wheel_torque_{w}"] = drive[i] - brake[i] * min(max(vx_w / eps, -1.0), 1.0)
+            v[f"wheel_torque_{w}"] = drive[i] - brake[i] * min(max(v[f"omega_{w}"] / eps, -1.0), 1.0)
         fx, fy, _mz = self._body_forces(delta)
         row_a, row_b = k["acc_row"]
         v.update({"x": X, "y": Y, "yaw": psi, "vx": u, "vy": vy, "r": r,

@@ -45,9 +45,9 @@ def test_vehicle_bump_static_loads_rear_delay_and_weight(tmp_path):
 
 
 def test_vehicle_braking_to_standstill_bounded_by_mu_g(tmp_path):
-    # 40 km/h (the scenario file brakes from 100 km/h): 1.4 s of braking at 0.8 g
+    # 40 km/h (the scenario file brakes from 100 km/h): 1.4 s of braking at 0.8 g, the creep to rest, the hold
     path = _write(tmp_path, "braking", {"type": "braking", "speed_kmh": 40.0, "target_deceleration_g": 0.8,
-                                        "brake_start_s": 0.1}, 1.8)
+                                        "brake_start_s": 0.1}, 2.3)
     s = run_scenario(path, tmp_path / "out")
     g, v0 = 9.81, 40 / 3.6
     assert s["mu"] == 1.0 and s["stopped"]
@@ -57,8 +57,9 @@ def test_vehicle_braking_to_standstill_bounded_by_mu_g(tmp_path):
     assert abs(s["mfdd_m_s2"] / (0.8 * g) - 1.0) <= 0.10
     # second route: a stop at the fully developed deceleration after a linear build-up of t_b = 0.15 s (the body's
     # brake_ramp), s = v0 t_b / 2 + v0^2 / (2 MFDD) (ISO 611 braking distance with build-up time); 5 % for the
-    # pitch transient and the creep of the last 0.05 m/s
+    # pitch transient and the viscous creep below omega = 5 rad/s (brake_smoothing_speed)
     assert s["stopping_distance_m"] == pytest.approx(v0 * 0.15 / 2 + v0 ** 2 / (2 * s["mfdd_m_s2"]), rel=0.05)
+    assert s["held_ok"] and s["standstill_max_speed_m_s"] <= 0.05      # at rest it stays at rest
     assert s["peak_slip_ratio"] < 0 and s["checks_passed"]
 
 

@@ -177,8 +177,9 @@ def evaluate_bump(rec, settings, body) -> dict:
 def evaluate_braking(rec, settings, body) -> dict:
     """Stopping distance and decelerations from the brake step to standstill (u < 0.05 m/s). The mean fully
     developed deceleration MFDD = (v_b^2 - v_e^2) / (2 (s_e - s_b)) between 0.8 v_0 and 0.1 v_0 (UN ECE R13-H,
-    Annex 3). Checks: MFDD <= mu g + the drag's share at v_0 (a friction-limited car cannot brake harder), and
-    MFDD within 10 % of the deceleration the brakes were sized for (the ideal distribution, a second route)."""
+    Annex 3). Checks: MFDD <= mu g + the drag's share at v_0 (a friction-limited car cannot brake harder), MFDD
+    within 10 % of the deceleration the brakes were sized for (the ideal distribution, a second route), and once at
+    rest the car stays there (|u| <= 0.05 m/s to the end)."""
     t, u, x = rec["time"], rec["body.vx"], rec["body.x"]
     t0 = settings["brake_start"]
     k0 = int(np.searchsorted(t, t0))
@@ -198,6 +199,8 @@ def evaluate_braking(rec, settings, body) -> dict:
             "deceleration_bound_ok": bool(mfdd <= mu * g + drag),
             "deceleration_target_ok": bool(abs(mfdd / target - 1.0) <= 0.10),
             "stopped_ok": bool(len(stopped)),
+            "standstill_max_speed_m_s": float(np.max(np.abs(u[k1:]))),
+            "held_ok": bool(len(stopped) and np.max(np.abs(u[k1:])) <= 0.05),
             "peak_slip_ratio": float(np.min([np.min(rec[f"tire_{w}.slip_ratio"][k0:k1 + 1]) for w in WHEELS]))}
 
 
@@ -319,7 +322,7 @@ PLOT_MARKS: dict[str, Callable] = {
 #: figure -> its check (summary lines)
 REPORTED = {
     "static_start_rel_error": "static_ok", "static_max_rel_error": "static_ok", "rear_delay_s": "rear_delay_ok",
-    "wheelbase_over_speed_s": None, "total_Fz_final_rel_error": "total_Fz_ok", "stopping_distance_m": "stopped_ok",
+    "wheelbase_over_speed_s": None, "total_Fz_final_rel_error": "total_Fz_ok", "stopping_distance_m": "stopped_ok", "standstill_max_speed_m_s": "held_ok",
     "mean_deceleration_m_s2": None, "mfdd_m_s2": "deceleration_bound_ok", "friction_limit_m_s2": None, "mu": None,
     "response_time_s": None, "peak_response_time_s": None, "yaw_rate_overshoot": None,
     "steady_yaw_rate_deg_s": "steady_turn_ok", "bicycle_yaw_rate_deg_s": "bicycle_ok",
