@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 from tire_fmu.scenarios import run_scenario
-from tire_fmu.scenarios.vehicle_manoeuvres import corner_loads, total_mass
+from tire_fmu.scenarios.vehicle_manoeuvres import corner_loads, quarter_car_frequencies, total_mass
 
 
 def _write(tmp_path, name, manoeuvre, duration, extra=""):
@@ -98,5 +98,7 @@ def test_vehicle_rough_road_psd_and_weight(tmp_path):
     assert abs(s["total_Fz_mean_rel_error"]) <= 0.01 and s["weight_N"] == pytest.approx(total_mass({}) * 9.81)
     f, p = np.array(s["psd_frequency_hz"]), np.array(s["psd_m2_s4_per_hz"])
     assert s["body_acc_rms_m_s2"] > 0 and s["real_time_factor"] > 0
-    assert "psd_peak_ok" not in s            # a 1 s run cannot resolve the 1.3 Hz body mode: the file's 8 s does
+    assert "psd_body_peak_ok" not in s       # a 1 s run cannot resolve the 1.3 Hz body mode: the file's 8 s does
+    f_body, f_hop = quarter_car_frequencies(s["body"])          # closed form: 1.2-1.5 Hz and 12-14 Hz
+    assert np.all((1.0 < f_body) & (f_body < 1.7)) and np.all((10.0 < f_hop) & (f_hop < 16.0))
     assert len(f) == len(p) > 0

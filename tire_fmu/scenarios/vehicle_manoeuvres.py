@@ -288,26 +288,54 @@ def _fit_stiffness(rec, sel, wheels) -> float:
     return float(np.polyfit(alpha, fy, 1)[0])
 
 
+def quarter_car_frequencies(body: Mapping[str, Any]) -> tuple[np.ndarray, np.ndarray]:
+    """Closed-form body and wheel-hop frequencies [Hz] of each corner's two-mass quarter car (fl, fr, rl, rr):
+    f_body = sqrt(k_s k_t / ((k_s + k_t) m_s,i)) / 2 pi, f_hop = sqrt((k_s + k_t) / m_u) / 2 pi (Gillespie,
+    Sec. 5), with the tire's vertical stiffness k_t the secant between the two static points of the package
+    (front and rear corner load at their wheel-centre heights) and m_s,i the sprung corner load / g."""
+    from fmu_build.vehicle_model import static_loads
+
+    b = {**body_defaults(), **body}
+    spring, tire = static_loads(b)
+    k_t = (tire[0] - tire[2]) / (b["axle_z0_rear"] - b["axle_z0_front"])
+    k_s = np.array([b["k_front"]] * 2 + [b["k_rear"]] * 2)
+    m_u = np.array([b["m_u_front"]] * 2 + [b["m_u_rear"]] * 2)
+    f_body = np.sqrt(k_s * k_t / (k_s + k_t) / (spring / b["g"])) / (2 * math.pi)
+    return f_body, np.sqrt((k_s + k_t) / m_u) / (2 * math.pi)
+
+
 def evaluate_rough(rec, settings, body) -> dict:
-    """Body vertical acceleration: RMS and PSD (scipy.signal.welch, Hann, 1 s segments where the run allows,
-    half overlap), its peak frequency (checked in the sprung-mass band 0.7-3 Hz, Gillespie Sec. 6, when the run
-    resolves it: >= 4 s), and the mean total Fz = m g (1 %: the road has zero mean)."""
+    """Body vertical acceleration: RMS and PSD (scipy.signal.welch, Hann, 4 s segments, half overlap; the whole run
+    when shorter). On a road of displacement PSD ~ n^-2 the acceleration PSD ~ omega^2 |H|^2 has two peaks, the
+    body mode and the wheel hop (here the hop's is the larger); checked against the corners' closed-form
+    quarter-car frequencies (:func:`quarter_car_frequencies`) when the run resolves them (>= 8 s: 0.25 Hz bins):
+    the body-band (0.5-3 Hz) peak within [0.8 min, 1.2 max] of the corners' f_body (pitch and heave couple the
+    corners), the hop-band (6-25 Hz) peak within [0.85 min, 1.15 max] of f_hop. And the mean total Fz = m g (1 %:
+    the road has zero mean)."""
     from scipy.signal import welch
 
     t, dt = rec["time"], settings["dt"]
     acc = rec["body.body_acc_z"]
-    nper = min(len(acc), int(round(1.0 / dt)) if t[-1] >= 4.0 else len(acc))
-    freq, psd = welch(acc, fs=1.0 / dt, nperseg=nper)
-    band = freq > 0
-    peak = float(freq[band][np.argmax(psd[band])])
+    freq, psd = welch(acc, fs=1.0 / dt, nperseg=min(len(acc), int(round(4.0 / dt))))
+    peaks = {}
+    for band, (lo, hi) in (("body", (0.5, 3.0)), ("hop", (6.0, 25.0))):
+        sel = (freq >= lo) & (freq <= hi)
+        peaks[band] = float(freq[sel][np.argmax(psd[sel])]) if sel.any() else math.nan
+    f_body, f_hop = quarter_car_frequencies(body)
     weight = total_mass(body) * body["g"]
     total_err = float(np.mean(_total_fz(rec)) / weight - 1.0)
-    out = {"body_acc_rms_m_s2": float(np.sqrt(np.mean((acc - np.mean(acc)) ** 2))), "psd_peak_hz": peak,
-           "psd_frequency_hz": [round_sig(f) for f in freq[:60]], "psd_m2_s4_per_hz": [round_sig(p) for p in psd[:60]],
+    keep = freq <= 30.0
+    out = {"body_acc_rms_m_s2": float(np.sqrt(np.mean((acc - np.mean(acc)) ** 2))),
+           "psd_peak_hz": float(freq[1:][np.argmax(psd[1:])]), "psd_body_peak_hz": peaks["body"],
+           "psd_hop_peak_hz": peaks["hop"], "quarter_car_body_hz": [round_sig(f) for f in f_body],
+           "quarter_car_hop_hz": [round_sig(f) for f in f_hop],
+           "psd_frequency_hz": [round_sig(f) for f in freq[keep]],
+           "psd_m2_s4_per_hz": [round_sig(p) for p in psd[keep]],
            "weight_N": weight, "total_Fz_mean_rel_error": total_err, "total_Fz_ok": bool(abs(total_err) <= 0.01),
            "Fz_fl_rms_dev_N": float(np.std(rec["tire_fl.Fz"]))}
-    if t[-1] >= 4.0:
-        out["psd_peak_ok"] = bool(0.7 <= peak <= 3.0)
+    if t[-1] >= 8.0:
+        out["psd_body_peak_ok"] = bool(0.8 * f_body.min() <= peaks["body"] <= 1.2 * f_body.max())
+        out["psd_hop_peak_ok"] = bool(0.85 * f_hop.min() <= peaks["hop"] <= 1.15 * f_hop.max())
     return out
 
 
@@ -328,5 +356,5 @@ REPORTED = {
     "steady_yaw_rate_deg_s": "steady_turn_ok", "bicycle_yaw_rate_deg_s": "bicycle_ok",
     "understeer_gradient_deg_per_g": "bicycle_identity_ok", "bicycle_understeer_gradient_deg_per_g": None,
     "intercept_deg": "ackermann_ok", "bicycle_identity_max_error_deg": "bicycle_identity_ok",
-    "body_acc_rms_m_s2": None, "psd_peak_hz": "psd_peak_ok", "total_Fz_mean_rel_error": "total_Fz_ok",
+    "body_acc_rms_m_s2": None, "psd_body_peak_hz": "psd_body_peak_ok", "psd_hop_peak_hz": "psd_hop_peak_ok", "total_Fz_mean_rel_error": "total_Fz_ok",
 }
