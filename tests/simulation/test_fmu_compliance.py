@@ -1,4 +1,4 @@
-"""FMI 2.0 compliance checks (the same functions as ``tire-fmu validate``) on both FMUs."""
+"""FMI 2.0 compliance checks (the same functions as ``tire-fmu validate``) on the three FMUs."""
 
 from __future__ import annotations
 
@@ -13,8 +13,12 @@ DYNAMIC = [fv.check_all_calls_ok, fv.check_reset_rerun, fv.check_state_round_tri
            fv.check_capability_flags]
 
 
-@pytest.fixture(params=["TireRing", "QuarterCar"])
+@pytest.fixture(params=["TireRing", "QuarterCar", "Vehicle"])
 def fmu(request, tire_fmu_path, quarter_car_fmu_path):
+    if request.param == "Vehicle":
+        from tire_fmu.simulation.fmu_cache import ensure_fmu
+
+        return "Vehicle", ensure_fmu("Vehicle")
     return request.param, tire_fmu_path if request.param == "TireRing" else quarter_car_fmu_path
 
 

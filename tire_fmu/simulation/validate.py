@@ -3,7 +3,7 @@
 Every check returns :class:`CheckResult` objects; :func:`validate` runs them all and :func:`format_report`
 prints a readable table. The same functions back the tests in ``tests/simulation``.
 
-Checks (TireRing; the QuarterCar FMU gets the applicable subset):
+Checks (TireRing; the QuarterCar and Vehicle FMUs get the applicable subset):
 
 - ``fmpy.validation.validate_fmu`` reports no problem; the model description validates against the FMI 2.0
   XSD shipped with fmpy (lxml); every unit used is defined and every Real has one;
@@ -42,6 +42,8 @@ CROSS_INSTANCE_RTOL = 1e-9
 
 TIRE_OUTPUTS = list(OUTPUT_NAMES)
 QC_OUTPUTS = ["axle_z", "axle_vz", "body_z", "body_vz", "body_acc", "suspension_force"]
+VEHICLE_OUTPUTS = ["axle_z_fl", "axle_z_rr", "speed_fl", "lateral_velocity_fl", "wheel_torque_fl", "heave", "pitch",
+                   "roll", "vx", "vy", "r", "body_acc_z"]
 
 
 @dataclass
@@ -95,6 +97,12 @@ def reference_scenario(model: str, n_steps: int = 40, dt: float = 1e-3) -> Scena
             list(TIRE_OUTPUTS), dt)
     if model == "QuarterCar":
         return Scenario({}, {"Fz": 3825.9 + 500.0 * np.sin(2 * np.pi * 3.0 * t)}, list(QC_OUTPUTS), dt)
+    if model == "Vehicle":  # the body's state: ride, planar motion under a lateral force, the driver's integrator
+        wave = np.sin(2 * np.pi * 3.0 * t)
+        return Scenario({"driver_speed": 16.0, "initial_speed": 16.0}, {
+            "Fz_fl": 4118.5 + 500.0 * wave, "Fz_fr": np.full(n_steps, 4118.5), "Fz_rl": 2724.0 - 200.0 * wave,
+            "Fz_rr": np.full(n_steps, 2724.0), "Fy_fl": 300.0 * wave, "Fy_rl": 200.0 * wave,
+            "omega_fl": np.full(n_steps, 50.0)}, list(VEHICLE_OUTPUTS), dt)
     raise ValueError(f"no reference scenario for model {model!r}")
 
 
@@ -312,7 +320,7 @@ def check_interleaved(fmu_path: Path, model: str) -> tuple[bool, str]:
             sc2.inputs[name] = arr - 0.005
         elif name == "road_height":
             sc2.inputs[name] = -arr
-        elif name == "Fz":
+        elif name.startswith("Fz"):
             sc2.inputs[name] = arr * 1.1
     n = len(next(iter(sc1.inputs.values())))
     with FmuRunner(fmu_path, "alone") as alone:
