@@ -95,3 +95,22 @@ def test_masters_agree_within_one_step_of_delay(package, tmp_path):
         assert np.max(np.abs(others["libcosim"][name] - ref[name])) <= 1e-3 * bound
         assert np.max(np.abs(others["ecospy"][name] - ref[name])) <= 1e-3 * bound
     print("AGREEMENT", report)
+
+
+def test_spin_in_the_body_is_unstable_with_jacobi_and_stable_with_gauss_seidel(tmp_path):
+    """Why the tires keep the wheel spin (README "A vehicle in 5 minutes"): with the spin in the body (tires in
+    spin_mode 'speed') a Jacobi step holds the spin against the tire's rim-belt torsion spring for a whole step and a
+    ~40 Hz oscillation grows until a tire refuses its spin_speed input (> 500 rad/s); Gauss-Seidel (body first, the
+    tires get the new spin) stays at the free-rolling spin."""
+    from tire_fmu.simulation.runner import RunError
+    from tire_fmu.simulation.vehicle import run_package
+
+    spec = {"kind": "vehicle", "manoeuvre": {"type": "rough_road", "speed_kmh": 60.0}}
+    settings = scenario_settings(spec, tmp_path)
+    tire = {k: v for k, v in settings["tire"].items() if k != "road_profile"}          # a flat road
+    package = write_vehicle_package(tmp_path / "spin_ssp", {**settings["body"], "spin_in_body": 1.0}, tire, 0.2).parent
+    assert all(c.parameters["spin_mode"] == "speed" for c in read_package(package).components[1:])
+    with pytest.raises(RunError, match="spin_speed"):
+        run_package(package, 0.2, DT, ["body.spin_speed_fl"], coupling="jacobi")
+    gs = run_package(package, 0.2, DT, ["body.spin_speed_fl"], coupling="gauss_seidel")["body.spin_speed_fl"]
+    assert np.max(np.abs(gs - gs[0])) < 0.05 * gs[0]
