@@ -132,8 +132,16 @@ def write_vehicle_package(folder: str | Path, body: Mapping[str, float], tire: M
     tire_fmu = Path(tire_fmu) if tire_fmu else ensure_fmu("TireRing")
     body_fmu = Path(body_fmu) if body_fmu else ensure_fmu("Vehicle")
     full_body = {**dict(body), **static_start(body, tire, tire_fmu)}
+    files = {"Vehicle.fmu": body_fmu, "TireRing.fmu": tire_fmu}
+    tire = dict(tire)
+    road = str(tire.get("road_profile", ""))
+    for kind in ("grid:path=", "csv:path="):
+        if road.startswith(kind):        # the road file travels in the package (its absolute path: the tire opens
+            src = Path(road[len(kind):].split(",")[0])   # it relative to the master's working folder otherwise)
+            files[src.name] = src
+            tire["road_profile"] = road.replace(str(src), str((Path(folder) / "resources" / src.name).resolve()))
     system = vehicle_system(full_body, tire, stop_time, name=Path(folder).name)
-    return write_package(folder, system, {"Vehicle.fmu": body_fmu, "TireRing.fmu": tire_fmu})
+    return write_package(folder, system, files)
 
 
 # ---- the project's master -------------------------------------------------------------------------------------
