@@ -67,6 +67,12 @@ def test_the_package_is_ssp_1_0_with_connections_and_parameter_bindings(package)
     assert 0.28 < body["axle_z0_front"] < 0.32 and body["driver_speed"] == pytest.approx(60 / 3.6)
     assert all(c.parameters["spin_mode"] == "torque" for c in system.components[1:])
     assert (package.with_suffix(".ssp")).is_file()
+    # a fourth reader: fmpy's SSP module validates the .ssd against the SSP 1.0 XSD (Modelica Association's
+    # SystemStructureDescription.xsd, shipped with fmpy) and reads the same structure
+    from fmpy.ssp.ssd import read_ssd
+
+    ssd = read_ssd(str(package.with_suffix(".ssp")), validate=True)
+    assert ssd.version == "1.0" and len(ssd.system.elements) == 5 and len(ssd.system.connections) == 60
 
 
 def test_masters_agree_within_one_step_of_delay(package, tmp_path):
