@@ -49,7 +49,8 @@ import math
 
 import numpy as np
 
-from .quarter_car_model import ERROR, MAX_STEP, MIN_STEP, OK, TIME_TOLERANCE, WARNING, QuarterCarModel  # noqa: F401
+from .quarter_car_model import (ERROR, MAX_STEP, MIN_STEP, OK, TIME_TOLERANCE, WARNING,  # noqa: F401
+                                QuarterCarModel)
 
 WHEELS = ("fl", "fr", "rl", "rr")
 
@@ -293,7 +294,8 @@ class VehicleModel(QuarterCarModel):
         xc, yc = corner_geometry(v)
         mass = v["m_s"] + 2 * v["m_u_front"] + 2 * v["m_u_rear"]
         a, b = ride_matrices(v)
-        return {"x": tuple(xc.tolist()), "y": tuple(yc.tolist()), "fz0": tuple(static_loads(v)[1].tolist()), "mass": mass,
+        return {"x": tuple(xc.tolist()), "y": tuple(yc.tolist()), "fz0": tuple(static_loads(v)[1].tolist()),
+                "mass": mass,
                 "moment": v["m_s"] * v["h_cg"] / mass, "z0": (v["axle_z0_front"],) * 2 + (v["axle_z0_rear"],) * 2,
                 "acc_row": (a[7].copy(), b[7].copy()), "continuous": (a, b),
                 "drag": 0.5 * v["air_density"] * v["cd_area"]}

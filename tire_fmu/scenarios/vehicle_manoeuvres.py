@@ -147,10 +147,10 @@ def _onset(t: np.ndarray, y: np.ndarray, level: float) -> float:
 def evaluate_bump(rec, settings, body) -> dict:
     """Static corner loads: after initialisation (sample 0) the closed-form statics within 1e-6 (the load search
     solves the axle height to 1e-12 m), and until the cleat within 1e-4 (the tires' brush states settle by ~0.01 N
-    in F_x over the first 70 ms, which moves load between the axles through the pitch moment); the rear delay = wheelbase / speed (tolerance 2 ms: two communication steps, the
-    delay of the onset detection through the two Jacobi exchanges, plus the front/rear reach difference of the
-    two loaded radii, < 0.2 ms), the total Fz = m g after the event (mean over the final window; 1 %: the
-    residual ride motion's mean acceleration)."""
+    in F_x over the first 70 ms, which moves load between the axles through the pitch moment); the rear delay =
+    wheelbase / speed (tolerance two communication steps, 2 ms at 1 ms: the onset detection through the two
+    Jacobi exchanges, plus the front/rear reach difference of the two loaded radii, < 0.2 ms); the total Fz = m g
+    after the event (mean over the final window; 1 %: the residual ride motion's mean acceleration)."""
     t, loads, dt = rec["time"], corner_loads(body), settings["dt"]
     weight = total_mass(body) * body["g"]
     reach = 0.35                                    # beyond any contact half-length + the cleat's reach [m]
@@ -192,7 +192,8 @@ def evaluate_braking(rec, settings, body) -> dict:
     ke = k0 + int(np.argmax(u[k0:] <= 0.1 * v0))
     mfdd = (u[kb] ** 2 - u[ke] ** 2) / (2 * (x[ke] - x[kb])) if ke > kb else math.nan
     target = settings["man"]["target_deceleration_g"] * g
-    return {"brake_start_s": t0, "brake_speed_m_s": v0, "stopped": bool(len(stopped)), "stopping_time_s": float(t[k1] - t0),
+    return {"brake_start_s": t0, "brake_speed_m_s": v0, "stopped": bool(len(stopped)),
+            "stopping_time_s": float(t[k1] - t0),
             "stopping_distance_m": float(x[k1] - x[k0]), "mean_deceleration_m_s2": v0 / float(t[k1] - t0),
             "mfdd_m_s2": float(mfdd), "target_deceleration_m_s2": target, "mu": mu,
             "friction_limit_m_s2": mu * g + drag,
@@ -350,11 +351,13 @@ PLOT_MARKS: dict[str, Callable] = {
 #: figure -> its check (summary lines)
 REPORTED = {
     "static_start_rel_error": "static_ok", "static_max_rel_error": "static_ok", "rear_delay_s": "rear_delay_ok",
-    "wheelbase_over_speed_s": None, "total_Fz_final_rel_error": "total_Fz_ok", "stopping_distance_m": "stopped_ok", "standstill_max_speed_m_s": "held_ok",
+    "wheelbase_over_speed_s": None, "total_Fz_final_rel_error": "total_Fz_ok", "stopping_distance_m": "stopped_ok",
+    "standstill_max_speed_m_s": "held_ok",
     "mean_deceleration_m_s2": None, "mfdd_m_s2": "deceleration_bound_ok", "friction_limit_m_s2": None, "mu": None,
     "response_time_s": None, "peak_response_time_s": None, "yaw_rate_overshoot": None,
     "steady_yaw_rate_deg_s": "steady_turn_ok", "bicycle_yaw_rate_deg_s": "bicycle_ok",
     "understeer_gradient_deg_per_g": "bicycle_identity_ok", "bicycle_understeer_gradient_deg_per_g": None,
     "intercept_deg": "ackermann_ok", "bicycle_identity_max_error_deg": "bicycle_identity_ok",
-    "body_acc_rms_m_s2": None, "psd_body_peak_hz": "psd_body_peak_ok", "psd_hop_peak_hz": "psd_hop_peak_ok", "total_Fz_mean_rel_error": "total_Fz_ok",
+    "body_acc_rms_m_s2": None, "psd_body_peak_hz": "psd_body_peak_ok", "psd_hop_peak_hz": "psd_hop_peak_ok",
+    "total_Fz_mean_rel_error": "total_Fz_ok",
 }
