@@ -78,7 +78,10 @@ def test_vehicle_step_steer_iso7401_response(tmp_path):
 
 
 def test_vehicle_steady_circle_iso4138_understeer_gradient(tmp_path):
-    path = _write(tmp_path, "circle", {"type": "steady_circle", "speed_kmh": 30.0, "radius_m": 30.0,
+    # from 20 km/h: a_y 0.15-0.25 g over the fit, the tires' linear range, where ISO 4138's gradient is a constant
+    # and the fitted line's intercept is the Ackermann angle (from 30 km/h, 0.29-0.44 g, the tires' falling
+    # F_y / alpha bends the steer curve and the line's intercept is 0.1 deg: a secant, not the gradient)
+    path = _write(tmp_path, "circle", {"type": "steady_circle", "speed_kmh": 20.0, "radius_m": 30.0,
                                        "speed_rate_m_s2": 1.0, "fit_from_s": 1.2}, 3.0)
     s = run_scenario(path, tmp_path / "out")
     # the path: within 1 % of the 30 m radius over the fit
