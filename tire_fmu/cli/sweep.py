@@ -37,6 +37,9 @@ def add_subcommands(subparsers) -> None:
                    help="variance level: input ranges scaled to this fraction about the mean (Fig. 7.11)")
     p.add_argument("--random", default=None,
                    help="comma-separated random sources among Fz,RRoc (others at their means; Fig. 7.8)")
+    p.add_argument("--dependence", choices=("comonotone", "gaussian_copula"), default=None,
+                   help="RRoc-RRoc1H dependence: one germ (Sec. 7.3) or the Gaussian copula of [uq.dependence] "
+                        "rank_correlation (default: the scenario's)")
     p.add_argument("--study", choices=STUDY_CHOICES, default=None,
                    help="run a whole study instead of one sweep: table7.3 (all designs of Table 7.3 + MC, "
                         "Figs. 7.5-7.7), individual (Fig. 7.8), levels (Fig. 7.11), all")
@@ -56,6 +59,9 @@ def cmd_sweep(args) -> int:
     spec = load_scenario(args.scenario)
     if spec["kind"] != "lsu_uq":
         raise ValueError(f"{args.scenario}: tire-fmu sweep needs a scenario of kind 'lsu_uq', not {spec['kind']!r}")
+    if args.dependence:
+        u = dict(spec.get("uq", {}))
+        spec = dict(spec, uq=dict(u, dependence=dict(u.get("dependence", {}), model=args.dependence)))
     out = Path(args.out) if args.out else Path("results") / spec["name"]
     common = dict(workers=args.workers, scheduler=args.scheduler, backend=args.backend,
                   progress=not args.no_progress)

@@ -21,6 +21,7 @@ Modules
 ``germs``          Askey germs (Hermite, Legendre, Jacobi, Laguerre) and orthonormal 1-D polynomials
 ``distributions``  Normal, Uniform, Beta (Table 7.2 from mean/std/alpha/beta), Gamma, generic;
                    JointDistribution; InputMapping (several inputs driven by one germ, Sec. 7.3)
+``dependence``     NatafJoint: dependent inputs by a Gaussian copula (Nataf transform) from independent germs
 ``polynomials``    total-degree multi-indices (Eq. 5.133) and design matrices (Eq. 5.137)
 ``collocation``    random, LHS, tensor-roots and PCM-Indep collocation points (Sec. 5.3.2)
 ``pce``            least-squares PCM fit (Eqs. 5.137-5.139), moments, Sobol, PDF, LOO / hold-out
@@ -55,6 +56,15 @@ from .distributions import (
     Uniform,
     beta_support_from_moments,
 )
+from .dependence import (
+    CORRELATION_MEASURES,
+    NatafJoint,
+    normal_from_kendall,
+    normal_from_pearson,
+    normal_from_spearman,
+    pearson_from_normal,
+    spearman_from_normal,
+)
 from .germs import Germ, HermiteGerm, JacobiGerm, LaguerreGerm, LegendreGerm
 from .montecarlo import MonteCarloResult, monte_carlo
 from .pce import PolynomialChaosExpansion, evaluate_model, fit_pce, fit_pce_from_values, least_squares
@@ -80,6 +90,9 @@ __all__ = [
     # distributions
     "Distribution", "Normal", "Uniform", "Beta", "Gamma", "GenericDistribution", "JointDistribution",
     "InputMapping", "beta_support_from_moments",
+    # dependence (Nataf transform / Gaussian copula)
+    "NatafJoint", "CORRELATION_MEASURES", "normal_from_spearman", "spearman_from_normal", "normal_from_kendall",
+    "pearson_from_normal", "normal_from_pearson",
     # bases
     "OrthonormalBasis", "n_terms", "total_degree_indices",
     # seeds

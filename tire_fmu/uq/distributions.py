@@ -532,8 +532,9 @@ class InputMapping:
     outputs : mapping name -> spec, optional
         One entry per physical input, in model order.  A spec is one of
 
-        * ``"src"`` (a source name or index): the source's own physical value
-          ``joint["src"].from_germ(z_src)``;
+        * ``"src"`` (a source name or index): the source's own physical value, column ``src`` of
+          ``joint.from_germ(z)`` (``joint["src"].from_germ(z_src)`` for independent sources; the Nataf map of a
+          :class:`~tire_fmu.uq.dependence.NatafJoint`);
         * ``("src", dist)`` with a :class:`Distribution` ``dist``: the value with law ``dist``
           driven by the same germ, ``dist.ppf(F_src(z_src))`` (comonotone, iso-probabilistic; this
           is how Sec. 7.3 drives RRoc and RRoc1H from one source);
@@ -599,10 +600,11 @@ class InputMapping:
         """
         z = self.joint._check(z, "z")
         cols = []
+        own = None     # the sources' own physical values, by the joint's map (a dependent joint: its Nataf map)
         for idx, target in self._specs:
             if target is None:
-                j = idx[0]
-                cols.append(self.joint.marginals[j].from_germ(z[:, j]))
+                own = self.joint.from_germ(z) if own is None else own
+                cols.append(own[:, idx[0]])
             elif isinstance(target, Distribution):
                 j = idx[0]
                 g = self.joint.germs[j]

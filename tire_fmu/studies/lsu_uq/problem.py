@@ -29,6 +29,13 @@ Two gaps of the thesis and how they are closed here:
   tables) can produce it: RRoc1H is then **clipped to RRoc** (the profile is a pure first harmonic) and
   counted (``rroc1h_clipped_to_rroc``).
 
+Dependence of RRoc and RRoc1H (``[uq.dependence]``, issue 24): ``model = "comonotone"`` is Sec. 7.3's one germ
+(above); ``model = "gaussian_copula"`` joins the two Table 7.2 marginals by a Gaussian copula of Spearman
+correlation ``rank_correlation`` (:class:`tire_fmu.uq.NatafJoint`): RRoc1H then has a germ of its own (its
+Jacobi germ), the germ vector has n = 3 dimensions (F_z, RRoc, RRoc1H; 56 terms at order 5), the collocation
+points and Monte Carlo samples are drawn in that independent germ space and the Nataf map gives the inputs.
+F_z stays independent of both.  The estimate of the correlation is in :mod:`.dependence`.
+
 Variance levels (Fig. 7.11): every input range shrunk to a fraction L about its mean with the shapes kept:
 a' = mu - L (mu - a), b' = mu + L (b - mu), so std' = L std (:func:`beta_input`).
 """
@@ -57,6 +64,9 @@ TABLE_7_2 = {
 MEASUREMENT = {"RFV_mean_N": 43.77, "RFV_std_N": 13.46}
 
 INPUT_NAMES = ("Fz", "RRoc", "RRoc1H")
+
+#: Dependence models of RRoc and RRoc1H (module docstring).
+DEPENDENCE_MODELS = ("comonotone", "gaussian_copula")
 INPUT_KEYS = {"Fz": "Fz_N", "RRoc": "RRoc_mm", "RRoc1H": "RRoc1H_mm"}
 OUTPUTS = ("RFV", "RFV1H")
 
@@ -115,6 +125,8 @@ class LsuUqProblem:
         model: ``"module:function"`` of the point model.
         backend: ``"fmu"`` or ``"python"``.
         profile, profile_seed: run-out shape mode (``"fixed"`` / ``"per_point"``) and seed.
+        dependence: ``{"model": "comonotone"}`` (Sec. 7.3) or ``{"model": "gaussian_copula",
+            "rank_correlation": rho_S}`` (module docstring).
         amplitude_law: amplitude law of the reconstructed run-out's orders 2..30
             (:data:`tire_fmu.physics.runout.AMPLITUDE_LAWS`; default ``"uniform"``, the reading of Sec. 7.3).
         height, curve_nodes: axle height by ``"curve"`` (interpolated) or ``"search"``; curve nodes.
@@ -141,6 +153,7 @@ class LsuUqProblem:
     measurement: dict = field(default_factory=lambda: dict(MEASUREMENT))
     pcm_include_origin: bool = True
     amplitude_law: str = DEFAULT_AMPLITUDE_LAW
+    dependence: dict = field(default_factory=lambda: {"model": "comonotone"})
 
     @property
     def sources(self) -> tuple:
@@ -204,6 +217,8 @@ class LsuUqProblem:
                "backend": self.backend, "profile": self.profile, "profile_seed": self.profile_seed,
                "height": self.height, "curve": self.curve_spec() if self.height == "curve" else None,
                "amplitude_law": self.amplitude_law}
+        if self.dependence["model"] != "comonotone":       # comonotone: the keys (and results files) of before
+            key["dependence"] = self.dependence
         if not self.pcm_include_origin:
             key["pcm_include_origin"] = False
         return key
@@ -271,6 +286,12 @@ SCHEMA = sc.scenario("stochastic low-speed uniformity (Ch. 7)", {
         "model_options": sc.table("options passed to the point model", {}, extra=sc.Key("any")),
         "backend": sc.string("backend of the point model", "fmu", choices=("fmu", "python")),
         "pcm_include_origin": sc.flag("PCM-Indep candidates: the roots plus the germ mean", True),
+        "dependence": sc.table("dependence of RRoc1H on RRoc (issue 24; lsu_uq/dependence.py)", {
+            "model": sc.string("comonotone (one germ, Sec. 7.3) or gaussian_copula (Nataf transform)", "comonotone",
+                               choices=DEPENDENCE_MODELS),
+            "rank_correlation": sc.number("Spearman rank correlation of RRoc and RRoc1H (gaussian_copula)", "",
+                                          gt=-1.0, lt=1.0)},
+            requires={"model": {"gaussian_copula": ("rank_correlation",)}}),
         "inputs": sc.table("Table 7.2 rows (overrides)", {"Fz": _law("F_z", "N"), "RRoc": _law("RRoc", "mm"),
                                                          "RRoc1H": _law("RRoc1H", "mm")}),
         "measurement": sc.table("the measured RFV statistics (Table 7.3)", {
@@ -314,13 +335,35 @@ def _entries(u: dict) -> dict:
     return entries
 
 
-def _germs(entries: dict, marginals: dict, random: Sequence[str]) -> tuple:
+def dependence_of(u: dict) -> dict:
+    """The ``[uq.dependence]`` table as the problem's ``dependence`` (a missing correlation named)."""
+    d = dict(u.get("dependence", {}))
+    model = d.get("model", "comonotone")
+    if model == "comonotone":
+        return {"model": model}
+    if "rank_correlation" not in d:
+        raise ValueError("[uq.dependence] model = \"gaussian_copula\" needs rank_correlation (the Spearman "
+                         "correlation of RRoc and RRoc1H, in (-1, 1))")
+    return {"model": model, "rank_correlation": float(d["rank_correlation"])}
+
+
+def _copula_joint(entries: dict, marginals: dict, random: tuple, dependence: dict) -> uq.NatafJoint:
+    """The random inputs with their own germs, each dependent input joined to its source by the copula."""
+    names = [n for n in entries if (entries[n].get("source") or n) in random]
+    pairs = {(entries[n]["source"], n): dependence["rank_correlation"] for n in names if entries[n].get("source")}
+    return uq.NatafJoint({n: marginals[n] for n in names}, pairs, measure="spearman")
+
+
+def _germs(entries: dict, marginals: dict, random: Sequence[str], dependence: dict | None = None) -> tuple:
     """(random sources in table order, their joint law, the mapping of germs to the inputs they drive)."""
     sources = tuple(n for n in entries if not entries[n].get("source"))
     bad = [r for r in random if r not in sources]
     if bad or not random:
         raise ValueError(f"random sources {list(random)} must be a non-empty subset of {list(sources)}")
     random = tuple(n for n in sources if n in random)
+    if dependence is not None and dependence["model"] == "gaussian_copula":
+        joint = _copula_joint(entries, marginals, random, dependence)
+        return random, joint, uq.InputMapping(joint)
     joint = uq.JointDistribution({n: marginals[n] for n in random})
     outputs = {}
     for n, e in entries.items():
@@ -333,7 +376,7 @@ def _germs(entries: dict, marginals: dict, random: Sequence[str]) -> tuple:
 
 
 def build_problem(spec: dict, *, level: float | None = None, random: Sequence[str] | None = None,
-                  backend: str | None = None) -> LsuUqProblem:
+                  backend: str | None = None, dependence: str | None = None) -> LsuUqProblem:
     """Build the stochastic LSU problem of a scenario (kind ``lsu_uq``).
 
     Args:
@@ -341,6 +384,7 @@ def build_problem(spec: dict, *, level: float | None = None, random: Sequence[st
         level: variance level (default ``uq.level``, 1.0).
         random: random sources (default ``uq.random``, all independent inputs: F_z and RRoc).
         backend: ``"fmu"`` or ``"python"`` (default ``uq.backend``, fmu).
+        dependence: a model of :data:`DEPENDENCE_MODELS` (default ``uq.dependence.model``, comonotone).
 
     Returns:
         LsuUqProblem.
@@ -353,7 +397,13 @@ def build_problem(spec: dict, *, level: float | None = None, random: Sequence[st
     level = float(u["level"] if level is None else level)
     marginals = {n: beta_input(e, level) for n, e in entries.items()}
     sources = tuple(n for n in entries if not entries[n].get("source"))
-    random, joint, mapping = _germs(entries, marginals, tuple(u.get("random", sources) if random is None else random))
+    if dependence is not None:
+        if dependence not in DEPENDENCE_MODELS:
+            raise ValueError(f"dependence model {dependence!r} must be one of {', '.join(DEPENDENCE_MODELS)}")
+        u = dict(u, dependence=dict(u.get("dependence", {}), model=dependence))
+    dep = dependence_of(u)
+    random, joint, mapping = _germs(entries, marginals, tuple(u.get("random", sources) if random is None else random),
+                                    dep)
     settings, run = lsu_settings(spec)
     model = u["model"]
     return LsuUqProblem(spec=spec, settings=dict(settings, rro_profile=""), run=run, entries=entries, level=level,
@@ -362,4 +412,4 @@ def build_problem(spec: dict, *, level: float | None = None, random: Sequence[st
                         profile=u["profile"], profile_seed=u["profile_seed"], height=u["height"],
                         curve_nodes=u["curve_nodes"], model_options=dict(u["model_options"]),
                         measurement=dict(u["measurement"]), pcm_include_origin=u["pcm_include_origin"],
-                        amplitude_law=u["amplitude_law"])
+                        amplitude_law=u["amplitude_law"], dependence=dep)

@@ -114,6 +114,8 @@ def _label(problem: LsuUqProblem, method: str, order: int, n: int, seed: int | N
         label += f"_L{problem.level:g}"
     if tuple(problem.random) != problem.sources:
         label += "_only-" + "+".join(problem.random)
+    if problem.dependence["model"] == "gaussian_copula":
+        label += f"_copula{problem.dependence['rank_correlation']:g}"
     return label
 
 
@@ -152,7 +154,8 @@ def _sweep_summary(spec: dict, plan: SweepPlan, rep, s: dict, fmu: str | None, c
             "worker_restarts": rep.worker_restarts, "retries": rep.retries, "executor": rep.executor,
             "backend": problem.backend, "model": problem.model, "seed": plan.seed, "level": problem.level,
             "random": list(problem.random), "profile": problem.profile, "profile_seed": problem.profile_seed,
-            "amplitude_law": problem.amplitude_law, "height": problem.height, "results_file": rep.results_file,
+            "amplitude_law": problem.amplitude_law, "dependence": problem.dependence, "height": problem.height,
+            "results_file": rep.results_file,
             "fmu": Path(fmu).parent.name if fmu else None,
             "deflection_curve": ({k: curve[k] for k in ("f_min_N", "f_max_N", "nodes")} if curve else None),
             "inputs": inputs_summary(problem), "measurement": problem.measurement, "sweep_wall_s": rep.wall_s}
@@ -216,8 +219,8 @@ def run_sweep(spec: dict, out_dir: str | Path, *, method: str | None = None, ord
 
 
 #: Settings of a sweep summary that must agree for a Monte Carlo sweep to be the reference of another.
-_SAME_PROBLEM = ("backend", "model", "level", "random", "profile", "profile_seed", "amplitude_law", "height",
-                 "inputs")
+_SAME_PROBLEM = ("backend", "model", "level", "random", "profile", "profile_seed", "amplitude_law", "dependence",
+                 "height", "inputs")
 
 
 def monte_carlo_reference(out_dir: Path, summary: dict, exclude: Path | None = None) -> tuple[str, np.ndarray] | None:

@@ -1,0 +1,105 @@
+"""Dependent RRoc and RRoc1H in the stochastic LSU (issue 24, item 6): the Gaussian copula problem, its estimate
+from Table 7.2 and the measurement, PCM and Monte Carlo through the Nataf map, and Table 7.3 through the FMU."""
+
+import json
+
+import numpy as np
+import pytest
+import scipy.stats
+
+from tire_fmu import uq
+from tire_fmu.scenarios import load_scenario
+from tire_fmu.studies import lsu_uq
+from tire_fmu.studies.lsu_uq.dependence import estimate_rank_correlation
+
+
+@pytest.fixture
+def spec():
+    return load_scenario("pcm_lsu")
+
+
+def copula_spec(spec, rho=None, **uq_overrides):
+    s = json.loads(json.dumps(spec))
+    s["uq"]["dependence"]["model"] = "gaussian_copula"
+    if rho is not None:
+        s["uq"]["dependence"]["rank_correlation"] = rho
+    s["uq"].update(uq_overrides)
+    return s
+
+
+def test_the_scenario_default_is_sec_7_3_and_the_copula_has_three_germs(spec):
+    como = lsu_uq.build_problem(spec)
+    assert como.dependence == {"model": "comonotone"} and como.joint.names == ("Fz", "RRoc")
+    assert "dependence" not in como.key()           # comonotone keys (results files) are those of before
+    p = lsu_uq.build_problem(spec, dependence="gaussian_copula")
+    assert p.dependence == {"model": "gaussian_copula", "rank_correlation": 0.87}
+    assert isinstance(p.joint, uq.NatafJoint) and p.joint.names == ("Fz", "RRoc", "RRoc1H")
+    assert p.joint.spearman[1, 2] == pytest.approx(0.87, abs=1e-12) and p.joint.spearman[0, 1] == 0.0
+    z = p.design("pcm-indep", 5, None, None)
+    assert z.shape == (56, 3)                            # (3 + 5)! / (3! 5!) = 56 terms (Eq. 5.133)
+    # Monte Carlo through the Nataf map: Table 7.2's marginals kept, the rank correlation reproduced
+    x, info = p.physical_inputs(p.design("mcs", 5, 100_000, 9))
+    rho = scipy.stats.spearmanr(x[:, 1], x[:, 2])[0]
+    assert abs(rho - 0.87) < 4 * (1 - 0.87 ** 2) / np.sqrt(100_000) * 1.06    # 4 Fisher-z standard errors
+    assert abs(np.corrcoef(x[:, 0], x[:, 1])[0, 1]) < 0.015 and abs(np.corrcoef(x[:, 0], x[:, 2])[0, 1]) < 0.015
+    assert x[:, 1].mean() == pytest.approx(0.3207, rel=0.003) and x[:, 2].std() == pytest.approx(0.0870, rel=0.01)
+    # P(RRoc1H > RRoc) under the copula: 0.07 % of the tires get the pure first-harmonic profile (clipped)
+    assert info["rroc1h_clipped_to_rroc"] / 100_000 == pytest.approx(7.3e-4, abs=4 * np.sqrt(7.3e-4 / 100_000))
+    # F_z only random: RRoc and RRoc1H at their means, one germ
+    pf = lsu_uq.build_problem(spec, dependence="gaussian_copula", random=["Fz"])
+    assert pf.joint.names == ("Fz",)
+    xf, _ = pf.physical_inputs(pf.design("pcm-indep", 5, None, None))
+    assert np.all(xf[:, 1] == 0.3207) and np.all(xf[:, 2] == 0.1788)
+    assert lsu_uq.build_problem(spec, dependence="gaussian_copula", random=["RRoc"]).joint.names == ("RRoc", "RRoc1H")
+
+
+def test_dependence_errors_name_the_item(spec):
+    s = copula_spec(spec)
+    del s["uq"]["dependence"]["rank_correlation"]
+    with pytest.raises(ValueError, match="rank_correlation"):
+        lsu_uq.build_problem(s)
+    with pytest.raises(ValueError, match="rank_correlation"):
+        lsu_uq.build_problem(copula_spec(spec, rho=1.0))
+    with pytest.raises(ValueError, match="dependence model 'nataf' must be one of comonotone, gaussian_copula"):
+        lsu_uq.build_problem(spec, dependence="nataf")
+
+
+def test_the_estimate_from_table_7_2_and_the_measurement(spec):
+    """lsu_uq/dependence.py: the measurement model reproduces RRoc's Table 7.2 mean and std exactly and gives
+    the rank correlation stored in pcm_lsu.toml (0.87).  Measured: 0.878 / 0.859 / 0.872 (seeds 24 / 25 at 4000
+    tires, seed 24 at 20 000): the seed-to-seed scatter is about 0.01, so 0.87 within 0.03; a gamma scale law
+    gives the same within 0.002 at the same seed."""
+    e = estimate_rank_correlation(lsu_uq.TABLE_7_2, n_samples=4000, seed=24)
+    assert e["rroc_mean_mm"] == pytest.approx(0.3207, rel=1e-6) and e["rroc_std_mm"] == pytest.approx(0.0877, rel=1e-6)
+    stored = load_scenario("pcm_lsu")["uq"]["dependence"]["rank_correlation"]
+    assert abs(e["rank_correlation"] - stored) < 0.03, e
+    g = estimate_rank_correlation(lsu_uq.TABLE_7_2, n_samples=4000, seed=24, scale_law="gamma")
+    assert g["rank_correlation"] == pytest.approx(e["rank_correlation"], abs=0.005)
+    assert estimate_rank_correlation(lsu_uq.TABLE_7_2, n_samples=300, seed=3) == \
+        estimate_rank_correlation(lsu_uq.TABLE_7_2, n_samples=300, seed=3)          # deterministic
+
+
+def test_pcm_on_the_copula_agrees_with_monte_carlo_on_the_stand_in(spec):
+    """PCM-Indep (56 points, collocation in the independent germ space, Nataf map applied) against 200 000
+    Monte Carlo samples through the same map, on the analytic stand-in."""
+    p = lsu_uq.build_problem(copula_spec(spec, model="stand_in"))
+    z = p.design("pcm-indep", 5, None, None)
+    x, _ = p.physical_inputs(z)
+    pce = uq.fit_pce_from_values(p.joint, 5, z, np.column_stack(lsu_uq.stand_in_response(*x.T)))
+    xm, _ = p.physical_inputs(p.design("mcs", 5, 200_000, 1))
+    ym = np.column_stack(lsu_uq.stand_in_response(*xm.T))
+    mean_err = (pce.mean - ym.mean(0)) / ym.mean(0)
+    std_err = (pce.std - ym.std(0, ddof=1)) / ym.std(0, ddof=1)
+    # MC standard errors: mean 0.06 % / 0.11 %, std about 0.2 %; the Nataf map is not a polynomial of the germs
+    assert np.all(np.abs(mean_err) < 0.004), mean_err
+    assert np.all(np.abs(std_err) < 0.01), std_err
+
+
+def test_copula_sweep_on_the_stand_in_is_labelled_and_resumes(spec, tmp_path):
+    s = copula_spec(spec, model="stand_in")
+    a = lsu_uq.run_sweep(s, tmp_path, workers=0, progress=False)
+    assert a["points"] == 56 and a["n_germs"] == 3 and a["dependence"]["rank_correlation"] == 0.87
+    assert "_copula0.87" in a["files"]["summary"]
+    assert set(a["sobol_first"]["RFV"]) == {"Fz", "RRoc", "RRoc1H"}
+    b = lsu_uq.run_sweep(s, tmp_path, workers=0, progress=False)
+    assert b["model_runs"] == 0 and b["RFV_std_N"] == a["RFV_std_N"]          # same design, read back bit for bit
