@@ -279,7 +279,9 @@ def test_table73_pcm_indep_mean_is_within_10_percent_of_the_thesis_monte_carlo(t
 @pytest.mark.xfail(strict=True, reason="RFV std 17.7 N, +28 % against the thesis's Monte Carlo 13.80 N: the aim of "
                    "15 % is not met by a defensible reading.  The spread is pinned to RRoc1H (Table 7.2 CoV 0.49), which "
                    "Sec. 7.3 ties rank for rank to RRoc through one germ (2 germs -> the 21 terms of the 5th-order "
-                   "expansion); no amplitude law changes RFV1H = 37 +- 18 N (README, 'LSU run-out law')")
+                   "expansion); no amplitude law changes RFV1H = 37 +- 18 N (README, 'LSU run-out law').  Nor is the tie the cause: "
+                   "with the dependence estimated from the data (Gaussian copula, rho_S = 0.87) the std is 17.55 N "
+                   "(tests/studies/test_lsu_uq_dependence.py, README 'Dependent random inputs')")
 def test_table73_pcm_indep_std_is_within_15_percent_of_the_thesis_monte_carlo(table73_sweep):
     s = table73_sweep
     assert abs(s["RFV_std_N"] / THESIS_MC["RFV_std_N"] - 1.0) < AIM["RFV_std_N"]

@@ -5,6 +5,7 @@ import json
 
 import numpy as np
 import pytest
+import scipy.integrate
 import scipy.stats
 
 from tire_fmu import uq
@@ -43,8 +44,19 @@ def test_the_scenario_default_is_sec_7_3_and_the_copula_has_three_germs(spec):
     assert abs(rho - 0.87) < 4 * (1 - 0.87 ** 2) / np.sqrt(100_000) * 1.06    # 4 Fisher-z standard errors
     assert abs(np.corrcoef(x[:, 0], x[:, 1])[0, 1]) < 0.015 and abs(np.corrcoef(x[:, 0], x[:, 2])[0, 1]) < 0.015
     assert x[:, 1].mean() == pytest.approx(0.3207, rel=0.003) and x[:, 2].std() == pytest.approx(0.0870, rel=0.01)
-    # P(RRoc1H > RRoc) under the copula: 0.07 % of the tires get the pure first-harmonic profile (clipped)
-    assert info["rroc1h_clipped_to_rroc"] / 100_000 == pytest.approx(7.3e-4, abs=4 * np.sqrt(7.3e-4 / 100_000))
+    # P(RRoc1H > RRoc) under the copula, a second route by 1-D quadrature of the conditional normal:
+    # P = int phi(z1) Q((Phi^-1(F_H(F_R^-1(Phi(z1)))) - r0 z1) / sqrt(1 - r0^2)) dz1 = 7.67e-4; those tires get the
+    # pure first-harmonic profile (clipped); the sampled count within 4 binomial standard deviations
+    r0 = p.joint.normal_correlation[1, 2]
+    rr, r1 = p.marginals["RRoc"], p.marginals["RRoc1H"]
+
+    def integrand(z1):
+        u = scipy.stats.norm.ppf(r1.cdf(rr.ppf(scipy.stats.norm.cdf(z1))))
+        return scipy.stats.norm.pdf(z1) * scipy.stats.norm.sf((u - r0 * z1) / np.sqrt(1 - r0 ** 2))
+
+    p_high = scipy.integrate.quad(integrand, -8.5, 8.5, limit=200)[0]
+    assert p_high == pytest.approx(7.67e-4, rel=1e-3)
+    assert abs(info["rroc1h_clipped_to_rroc"] - p_high * 100_000) < 4 * np.sqrt(p_high * 100_000)
     # F_z only random: RRoc and RRoc1H at their means, one germ
     pf = lsu_uq.build_problem(spec, dependence="gaussian_copula", random=["Fz"])
     assert pf.joint.names == ("Fz",)
@@ -103,3 +115,46 @@ def test_copula_sweep_on_the_stand_in_is_labelled_and_resumes(spec, tmp_path):
     assert set(a["sobol_first"]["RFV"]) == {"Fz", "RRoc", "RRoc1H"}
     b = lsu_uq.run_sweep(s, tmp_path, workers=0, progress=False)
     assert b["model_runs"] == 0 and b["RFV_std_N"] == a["RFV_std_N"]          # same design, read back bit for bit
+
+
+#: Table 7.3: the thesis's Monte Carlo (2100 runs) of the RFV [N], and the aims of issues 12 / 24.
+THESIS_MC = {"RFV_mean_N": 46.63, "RFV_std_N": 13.80}
+AIM = {"RFV_mean_N": 0.10, "RFV_std_N": 0.15}
+
+
+@pytest.fixture(scope="module")
+def table73_both(tmp_path_factory):
+    """Table 7.3's PCM-Indep row through the FMU, Sec. 7.3's one germ (21 runs) and the copula (56 runs)."""
+    out = tmp_path_factory.mktemp("table73_dependence")
+    spec = load_scenario("pcm_lsu")
+    como = lsu_uq.run_sweep(spec, out, workers=2, progress=False)
+    cop = lsu_uq.run_sweep(copula_spec(spec), out, workers=2, progress=False)
+    return como, cop
+
+
+@pytest.mark.slow
+def test_table73_with_the_estimated_dependence_mean_within_10_percent_and_std_moved_by_it_under_3_percent(
+        table73_both):
+    """Measured (GA set, uniform law, shape seed 7): one germ 43.23 +- 17.73 N; copula rho_S = 0.87
+    43.48 +- 17.55 N (mean -6.8 %, std +27.2 % against the thesis's MC 46.63 +- 13.80 N; our Monte Carlo of
+    2100 FMU runs on the copula: 43.30 +- 17.47 N).  The dependence at its estimate moves the std by -1.0 %: the
+    std gap is not Sec. 7.3's rank-for-rank tie.  Sensitivity (Monte Carlo 300 each, README "Dependent random
+    inputs"): rho_S = 0.5 15.18 N, 0.3 13.87 N, 0 11.91 N -- the aim needs rho_S <~ 0.55, where 5-13 % of the
+    tires would have RRoc1H > RRoc (0.08 % at 0.87)."""
+    como, cop = table73_both
+    assert (cop["points"], cop["n_germs"], cop["backend"]) == (56, 3, "fmu")
+    assert abs(cop["RFV_mean_N"] / THESIS_MC["RFV_mean_N"] - 1.0) < AIM["RFV_mean_N"]
+    assert abs(cop["RFV_std_N"] / como["RFV_std_N"] - 1.0) < 0.03
+    # RFV1H = k RRoc1H whatever the dependence (its marginal is kept): the two designs agree on it
+    assert cop["RFV1H_std_N"] == pytest.approx(como["RFV1H_std_N"], rel=0.02)
+
+
+@pytest.mark.slow
+@pytest.mark.xfail(strict=True, reason="RFV std 17.55 N with the RRoc-RRoc1H dependence estimated from Table 7.2 "
+                   "and the measurement (Gaussian copula, rho_S = 0.87), +27.2 % against the thesis's Monte Carlo "
+                   "13.80 N (our Monte Carlo, 2100 FMU runs: 17.47 N): the dependence moves the std by -1 % from Sec. 7.3's "
+                   "one germ; the aim needs rho_S <~ 0.55, which would give 5-13 % of tires a first harmonic above their "
+                   "total run-out, against 0.08 % at the estimate (README, 'Dependent random inputs')")
+def test_table73_with_the_estimated_dependence_std_within_15_percent(table73_both):
+    _, cop = table73_both
+    assert abs(cop["RFV_std_N"] / THESIS_MC["RFV_std_N"] - 1.0) < AIM["RFV_std_N"]
