@@ -158,3 +158,21 @@ def test_table73_with_the_estimated_dependence_mean_within_10_percent_and_std_mo
 def test_table73_with_the_estimated_dependence_std_within_15_percent(table73_both):
     _, cop = table73_both
     assert abs(cop["RFV_std_N"] / THESIS_MC["RFV_std_N"] - 1.0) < AIM["RFV_std_N"]
+
+
+def test_cli_dependence_flag(tmp_path, capsys):
+    """``tire-fmu sweep --dependence gaussian_copula``: the 56-point copula design (stand-in model), and a
+    point count of the one-germ design refused with the copula's N + 1."""
+    from pathlib import Path
+
+    from tire_fmu.cli.main import main
+
+    text = (Path(__file__).resolve().parents[2] / "scenarios" / "pcm_lsu.toml").read_text()
+    (tmp_path / "stand_in.toml").write_text(text.replace('model = "lsu" ', 'model = "stand_in" '))
+    argv = ["sweep", str(tmp_path / "stand_in.toml"), "--dependence", "gaussian_copula", "--workers", "0",
+            "--no-progress", "--out", str(tmp_path / "out")]
+    assert main([*argv, "--json"]) == 0
+    s = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
+    assert (s["points"], s["n_germs"], s["dependence"]) == (56, 3, {"model": "gaussian_copula", "rank_correlation": 0.87})
+    assert main([*argv, "--points", "21"]) == 2
+    assert "PCM-Indep has exactly N + 1 = 56 points at order 5 with 3 germs; --points 21 given" in capsys.readouterr().err
