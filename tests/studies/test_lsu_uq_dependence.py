@@ -176,3 +176,20 @@ def test_cli_dependence_flag(tmp_path, capsys):
     assert (s["points"], s["n_germs"], s["dependence"]) == (56, 3, {"model": "gaussian_copula", "rank_correlation": 0.87})
     assert main([*argv, "--points", "21"]) == 2
     assert "PCM-Indep has exactly N + 1 = 56 points at order 5 with 3 germs; --points 21 given" in capsys.readouterr().err
+
+
+def test_table73_study_with_the_copula_scales_the_designs(spec, tmp_path):
+    """Sec. 7.4.2 sizes the designs in multiples of N + 1: with the copula's 56 terms the Table 7.3 study runs
+    PCM-Indep 56, LHS 2 x 56 = 112 (the thesis's 42) and random 56 (its 21), on the stand-in."""
+    assert lsu_uq.table73_designs(spec) == [("pcm-indep", 21), ("lhs", 21), ("lhs", 42), ("lhs", 84),
+                                            ("random", 21), ("random", 42), ("random", 84), ("random", 126),
+                                            ("mcs", 2100)]
+    s = copula_spec(spec, model="stand_in")
+    s["study"]["table73"] = {"random": [21], "lhs": [42], "pcm_indep": [21], "mcs": 2000}
+    s["study"]["surrogate_samples"] = 4000
+    assert lsu_uq.table73_designs(s, 56) == [("pcm-indep", 56), ("lhs", 112), ("random", 56), ("mcs", 2000)]
+    t = lsu_uq.run_studies(s, tmp_path, ["table7.3"], workers=0, progress=False)["studies"]["table7.3"]
+    assert t["model_runs"] == 56 + 112 + 56 + 2000
+    # 2000 Monte Carlo samples: the s.e. of the mean is 0.5 %, of the std about 1.6 %
+    assert abs(t["pcm_indep_vs_mcs"]["RFV_mean_rel_error"]) < 0.02
+    assert abs(t["pcm_indep_vs_mcs"]["RFV_std_rel_error"]) < 0.06

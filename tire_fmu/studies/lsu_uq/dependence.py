@@ -17,7 +17,7 @@ peak-to-peak, RRoc1H the peak-to-peak of its first Fourier component) with the p
   ref. [72]);
 * the tire-to-tire scale s of the higher orders is lognormal, its mean and coefficient of variation solved so
   that RRoc has Table 7.2's mean and standard deviation (our choice of family; a gamma law gives the same
-  correlation within 0.01, :func:`estimate_rank_correlation` ``scale_law``).
+  correlation within 0.002 at the same seed, :func:`estimate_rank_correlation` ``scale_law``).
 
 The rank correlation of (RRoc, RRoc1H) in this model is the estimate; the Gaussian copula of
 :class:`tire_fmu.uq.NatafJoint` then carries it with the Table 7.2 marginals kept exactly.  It is high because
@@ -69,7 +69,8 @@ def estimate_rank_correlation(entries: dict, n_samples: int = 4000, seed: int = 
 
     Args:
         entries: Table 7.2 rows (``{"RRoc": {...}, "RRoc1H": {...}}`` with mean, std, alpha, beta in mm).
-        n_samples: simulated tires (4000: the estimate's standard error is about 0.004).
+        n_samples: simulated tires (4000: the estimate scatters by about 0.01 from seed to seed, 0.878 / 0.859
+            for seeds 24 / 25; 20 000 tires, seed 24: 0.872).
         seed: seed of the simulated tires (same seed, bit-identical estimate).
         max_order: highest run-out order (Sec. 7.3: 30).
         law: amplitude law of orders 2..K (:data:`tire_fmu.physics.runout.AMPLITUDE_LAWS`).

@@ -15,6 +15,9 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Sequence
 
+import numpy as np
+
+from ... import uq
 from ...scenarios.output import jsonable, write_json, write_rows
 from .plots import plot_pdfs, plot_table73
 from .problem import MEASUREMENT, MONTE_CARLO, SCHEMA, LsuUqProblem, build_problem, sweep_method, validated
@@ -32,11 +35,21 @@ def study_table(spec: dict, name: str) -> dict:
     return dict(validated(spec)["study"][name])
 
 
-def table73_designs(spec: dict) -> list[tuple[str, int]]:
-    """(method, points) of the Table 7.3 study (``[study.table73]``; default: the thesis's designs)."""
+#: N + 1 of the thesis's expansion (2 germs, order 5): Table 7.3's designs are multiples of it (Sec. 7.4.2).
+THESIS_TERMS = 21
+
+
+def table73_designs(spec: dict, n_terms: int = THESIS_TERMS) -> list[tuple[str, int]]:
+    """(method, points) of the Table 7.3 study (``[study.table73]``; default: the thesis's designs).
+
+    Sec. 7.4.2 sizes the designs "in terms of integer multiples of N" (21 = N + 1 for the thesis's 2 germs);
+    an expansion with another ``n_terms`` (the copula's 3 germs: 56) gets the same multiples, rounded up.
+    """
     points = dict(TABLE_7_3_DESIGNS)
     points.update({sweep_method(k): v for k, v in study_table(spec, "table73").items()})
-    designs = [(m, int(n)) for m, ns in points.items() if m != MONTE_CARLO for n in ns]
+    scale = n_terms / THESIS_TERMS
+    designs = [(m, int(n) if n_terms == THESIS_TERMS else int(np.ceil(int(n) * scale - 1e-9)))
+               for m, ns in points.items() if m != MONTE_CARLO for n in ns]
     return designs + [(MONTE_CARLO, int(points[MONTE_CARLO]))]
 
 
@@ -74,7 +87,8 @@ class StudyContext:
 
 
 def _table73(ctx: StudyContext) -> dict:
-    plans = [ctx.plan(ctx.base, m, n, ctx.seed) for m, n in table73_designs(ctx.spec)]
+    designs = table73_designs(ctx.spec, uq.n_terms(ctx.base.joint.n_dim, ctx.order))
+    plans = [ctx.plan(ctx.base, m, n, ctx.seed) for m, n in designs]
     sums, reps = ctx.run(plans, "Table 7.3")
     rows = table73_rows(sums, MEASUREMENT)
     write_rows(ctx.out_dir / "table7_3.csv", rows, fieldnames=list(rows[1]))
