@@ -327,11 +327,18 @@ def load_parameter_set(source: str | Path = DEFAULT_SET, **overrides: Any) -> Ti
             (tables ``geometry``, ``flexible_ring``, ``rigid_ring``, ``discretisation``; entries
             ``name = {value = ..., unit = "...", source = "..."}``; a plain number is accepted and then
             means the specification's SI unit). Files written by ``tire-fmu identify`` have this layout.
+            A path ending in ``.tir`` is a TeimOrbit tire property file (:mod:`.tir`: a ring file written by
+            ``tire-fmu tir export``, or an MF 6.1 / MF-Swift file mapped onto the default set); a relative
+            path is relative to the current working directory.
         **overrides: parameter values replacing those of the file (SI units).
 
     Raises:
         ParameterError: unknown table or key, unit mismatch, missing, non-finite or out-of-range value.
     """
+    if str(source).lower().endswith(".tir"):     # a TeimOrbit property file (.tir module; imports this one)
+        from .tir import load_tir
+
+        return load_tir(source, **overrides)
     label, raw = _resolve_source(source)
     parsed = SCHEMA.parse_toml(raw, label)      # its errors start with the file (and name the [table])
     # Every message about the file's contents names the file, and a value's also its [table] (the value as
