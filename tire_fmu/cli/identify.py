@@ -1,4 +1,5 @@
-"""``tire-fmu identify static|uniformity|cleat|modes``: parameter identification (thesis Sec. 3.3, 3.4, 4.1.2)."""
+"""``tire-fmu identify static|uniformity|cleat|modes|tir``: parameter identification (thesis Sec. 3.3, 3.4, 4.1.2;
+``tir``: a ring set fitted to an MF 6.1 / MF-Swift property file, ``tire_fmu/studies/identify/tir.py``)."""
 
 from __future__ import annotations
 
@@ -24,9 +25,17 @@ def add_subcommands(subparsers) -> None:
                     "flexible ring to the measured radial deflections of Table 3.2. uniformity / cleat: "
                     "recovery of known parameters from a synthetic noisy LSU / cleat trace. modes: least squares "
                     "of the rigid ring so that the cleat rig (axle held) shows the thesis's measured peaks, "
-                    "92 Hz (Fz) and 29 Hz (Fx), keeping Table 3.2's static stiffness. Writes "
-                    "<out>/identify_<problem>.toml (a parameter set), .json (report) and .csv.")
-    p.add_argument("problem", choices=("static", "uniformity", "cleat", "modes"))
+                    "92 Hz (Fz) and 29 Hz (Fx), keeping Table 3.2's static stiffness. tir FILE.tir: least "
+                    "squares of the ring to an MF 6.1 / MF-Swift property file (vertical stiffness, C_Fkappa, "
+                    "C_Falpha, relaxation lengths, belt mass, inertia and frequencies). Writes "
+                    "<out>/identify_<problem>.toml (a parameter set; tir also .tir), .json (report) and .csv.")
+    p.add_argument("problem", choices=("static", "uniformity", "cleat", "modes", "tir"))
+    p.add_argument("file", nargs="?", default=None, metavar="FILE.tir",
+                   help="tir: the MF 6.1 / MF-Swift property file to fit")
+    p.add_argument("--base", default=None,
+                   help="tir: set supplying what the file does not map (default thesis_205_55R16_identified)")
+    p.add_argument("--no-fmu-check", action="store_true",
+                   help="tir: skip the evaluation of the fitted set through the FMU")
     p.add_argument("--out", default=DEFAULT_OUT, help=f"output folder (default: {DEFAULT_OUT}/)")
     p.add_argument("--seed", type=int, default=0, help="seed of the synthetic noise and of DE (default 0)")
     p.add_argument("--workers", type=int, default=min(2, os.cpu_count() or 1),
@@ -68,6 +77,13 @@ def _identify(args: argparse.Namespace):
                   progress=not args.no_progress, evaluations_file=evaluations_file(args))
     if args.problem == "static":
         return identify.identify_static(**common)
+    if args.problem == "tir":
+        from ..parameters import DEFAULT_SET
+        from ..studies.identify.tir import fit_tir
+
+        if args.file is None:
+            raise ValueError("tire-fmu identify tir needs the property file: tire-fmu identify tir FILE.tir")
+        return fit_tir(args.file, base=args.base or DEFAULT_SET, fmu_check=not args.no_fmu_check)
     if args.problem == "modes":
         common.pop("backend")                 # the linearised modes and the peaks' search run in Python
         return identify.identify_modes(target=args.target, **common)
@@ -84,12 +100,19 @@ def cmd_identify(args: argparse.Namespace) -> int:
     """Run ``tire-fmu identify <problem>``; returns the exit code."""
     from ..studies.identify import summary, write_result
 
-    if args.backend == "fmu":
+    if args.backend == "fmu" or (args.problem == "tir" and not args.no_fmu_check):
         from ..simulation.fmu_cache import ensure_fmu
 
         ensure_fmu()      # build once here, not concurrently in the workers
+    if args.problem != "tir" and args.file is not None:
+        raise ValueError(f"tire-fmu identify {args.problem} takes no file (got {args.file!r})")
     result = _identify(args)
     paths = write_result(result, args.out)
+    if result.problem == "tir":
+        from ..parameters.tir import write_tir
+
+        paths["tir"] = write_tir(result.params, paths["toml"].with_suffix(".tir"),
+                                 description=result.report["description"])
     if args.json:
         sys.stdout.flush()
         print(json.dumps(summary(result, paths), separators=(",", ":")))
@@ -218,13 +241,32 @@ def _modes_lines(r: dict) -> list[str]:
     return lines
 
 
+def _tir_lines(result) -> list[str]:
+    """The identification table of ``identify tir``: quantity, load, file value, ring value, relative error."""
+    r = result.report
+    fit = r["fit"]
+    lines = [r["description"], f"  free: {', '.join(fit['free'])}; RMS relative residual "
+             f"{fit['rms_relative_residual']:.3f} ({fit['nfev']} evaluations)", ""]
+    rows = [[row["quantity"], f"{row['load_N']:g}" if row["load_N"] != "" else "", f"{row['file']:.5g}",
+             f"{row['ring']:.5g}", f"{100 * row['relative_error']:+.1f}"] for row in result.table]
+    lines += _columns(["quantity", "load [N]", "file", "ring", "error [%]"], rows, [False, True, True, True, True])
+    chk = r.get("fmu_check")
+    if chk:
+        c, k = chk["cornering_stiffness_N_per_rad"], chk["vertical_stiffness_N_per_m"]
+        lines.append(f"  through the FMU at {chk['load_N']:g} N: C_Falpha {c['fmu']:.6g} (Python {c['python']:.6g}), "
+                     f"vertical stiffness {k['fmu']:.6g} (Python {k['python']:.6g}) N/m")
+    return lines
+
+
 def format_result(result, paths: Mapping[str, Path]) -> list[str]:
     """Human-readable lines of an identification result and the files written."""
     r = result.report
     if result.problem == "static":
         lines = _static_lines(r)
+    elif result.problem == "tir":
+        lines = _tir_lines(result)
     elif result.problem == "modes":
         lines = _modes_lines(r)
     else:
         lines = _recovery_lines(result.problem, r)
-    return lines + [f"  wall {r['wall_s']:.1f} s; wrote {paths['toml']}, {paths['json']}, {paths['csv']}"]
+    return lines + [f"  wall {r['wall_s']:.1f} s; wrote " + ", ".join(str(p) for p in paths.values())]

@@ -77,6 +77,10 @@ def summary(result: IdentificationResult, paths: Mapping[str, Path]) -> dict:
                  start_spectrum_peaks_Hz=r["start"]["spectrum_peaks"],
                  static_stiffness_N_per_mm=r["static_stiffness_N_per_mm"],
                  se_relative={row["name"]: row["se_relative"] for row in r["parameters"]})
+    elif result.problem == "tir":
+        s.update({k: r[k] for k in ("loads_N", "vertical_stiffness_N_per_m", "slip_stiffness_N",
+                                    "cornering_stiffness_N_per_rad", "relaxation_length_m")},
+                 tir=str(paths["tir"]) if "tir" in paths else None, fmu_check=r.get("fmu_check"))
     else:
         s.update(noise=r["noise"], rms_N=r["rms_N"], recovered_within_noise=r["recovered_within_noise"],
                  identifiable=r["identifiable"], recovered=r["recovered"], not_identifiable=r["not_identifiable"],

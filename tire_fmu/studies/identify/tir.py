@@ -221,6 +221,8 @@ def _report(path, loads, speed, start, fitted, sol, target, ring, loader) -> dic
                   "fitted_to": ["vertical_stiffness", "slip_stiffness x3", "cornering_stiffness x3",
                                 "relaxation_length longitudinal x3"] + (["FREQ_LONG"] if "FREQ_LONG" in target else []),
                   "not_fitted": ["relaxation_length lateral", "BELT_IXX", "FREQ_LAT", "FREQ_YAW"]}
+    rep["parameters"] = [{"name": k, "unit": PARAMETER_SPECS[k].unit, "start": getattr(start, k),
+                           "fitted": getattr(fitted, k)} for k in ("k_u", "k_v", "k_bz", "k_tx", "k_bx")]
     rep["loader"] = loader
     return rep
 
