@@ -102,7 +102,7 @@ TARGET_ENTRIES = frozenset({
     "FNOMIN", "VERTICAL_STIFFNESS", "LONGVL", "LONGITUDINAL_STIFFNESS", "LATERAL_STIFFNESS", "PCFX1", "PCFX2",
     "PCFX3", "PCFY1", "PCFY2", "PCFY3", "PKX1", "PKX2", "PKX3", "PPX1", "PPX2", "PKY1", "PKY2", "PKY3", "PKY4",
     "PKY5", "PPY1", "PPY2", "PTX1", "PTX2", "PTX3", "PTY1", "PTY2", "LKX", "LKY", "LFZO", "LSGKP", "LSGAL",
-    "FREQ_LAT", "FREQ_YAW", "BELT_IXX"})
+    "FREQ_LAT", "FREQ_YAW", "BELT_IXX", "INFLPRES", "PFZ1"})
 #: Names of the MF-Swift structural sections the reader checks for near-miss spellings (did-you-mean).
 _CHECKED_SECTIONS = ("DIMENSION", "OPERATING_CONDITIONS", "VERTICAL", "INERTIA", "STRUCTURAL")
 _KNOWN_STRUCTURAL = frozenset(MF_UNITS) | {
