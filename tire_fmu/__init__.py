@@ -37,7 +37,7 @@ def axle_height_for_load(load: float, speed: float = 0.0, parameter_set: str | N
         load: static vertical load [N], > 0 (e.g. 4000.0).
         speed: the run's rolling speed, the FMU's ``speed`` input [m/s], >= 0: the equilibrium is that of steady
             rolling (at 4 kN on a flat road the height rises by 28 um from 0 to 120 km/h).
-        parameter_set: a built-in set (:data:`tire_fmu.parameters.BUILTIN_SETS`) or a parameter-set TOML path;
+        parameter_set: a built-in set (:data:`tire_fmu.parameters.BUILTIN_SETS`) or a parameter-set TOML or .tir path;
             None: the FMU's default set.
         **parameters: FMU parameters by name, each overriding the set: tire parameters (e.g. ``k_bz`` [N/m]) and
             configuration (e.g. ``n_nodes``, ``drum_radius`` [m] -- the height is then above the drum top).

@@ -207,7 +207,7 @@ CONFIG: dict[str, Variable] = {v.name: v for v in (
     # the built-in names come from the registry, so a new set appears in the modelDescription without an edit here
     Variable("parameter_set", "String", "parameter", None, DEFAULT_SET, None, None,
              f"Built-in parameter set name ({', '.join(BUILTIN_SETS)}) or a path to a "
-             "parameter-set TOML file; physical parameters set by the master override its values (in the FMU only when "
+             "parameter-set TOML file or a .tir tire property file (relative to the working directory); physical parameters set by the master override its values (in the FMU only when "
              "set to a value other than their start value, so writing every start value keeps the chosen set)"),
     Variable("road_profile", "String", "parameter", None, "", None, None,
              "Road obstacle profile: '' (flat), 'TYPE:key=value,...' (e.g. "

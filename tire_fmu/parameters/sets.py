@@ -49,7 +49,7 @@ import math
 from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path
-from typing import Any, Mapping
+from typing import Any, Callable, Mapping
 
 from .spec import ParameterError, ParameterSchema, ParameterSpec
 
@@ -319,6 +319,11 @@ def _resolve_source(source: str | Path) -> tuple[str, bytes]:
     return str(path), path.read_bytes()
 
 
+#: Readers of parameter files other than TOML, by file suffix: ``{".tir": reader(path, **overrides)}``.  The
+#: modules that read them register here (:mod:`.tir`, imported by the package), so this module imports none of them.
+FILE_READERS: dict[str, Callable[..., "TireParameters"]] = {}
+
+
 def load_parameter_set(source: str | Path = DEFAULT_SET, **overrides: Any) -> TireParameters:
     """Load and validate a parameter set.
 
@@ -335,10 +340,9 @@ def load_parameter_set(source: str | Path = DEFAULT_SET, **overrides: Any) -> Ti
     Raises:
         ParameterError: unknown table or key, unit mismatch, missing, non-finite or out-of-range value.
     """
-    if str(source).lower().endswith(".tir"):     # a TeimOrbit property file (.tir module; imports this one)
-        from .tir import load_tir
-
-        return load_tir(source, **overrides)
+    reader = FILE_READERS.get(Path(str(source)).suffix.lower())
+    if reader is not None:                       # e.g. a TeimOrbit .tir property file (parameters/tir.py)
+        return reader(source, **overrides)
     label, raw = _resolve_source(source)
     parsed = SCHEMA.parse_toml(raw, label)      # its errors start with the file (and name the [table])
     # Every message about the file's contents names the file, and a value's also its [table] (the value as

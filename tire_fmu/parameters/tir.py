@@ -44,7 +44,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Mapping
 
-from .sets import DEFAULT_SET, PARAMETER_SPECS, ParameterError, TireParameters, load_parameter_set
+from .sets import DEFAULT_SET, FILE_READERS, PARAMETER_SPECS, ParameterError, TireParameters, load_parameter_set
 
 #: Scale to SI of each unit name of the ``[UNITS]`` block, by quantity (names lower-case, as files spell them).
 UNIT_SCALES: dict[str, dict[str, float]] = {
@@ -500,6 +500,9 @@ def _check_ranges(tf: TirFile, values: Mapping[str, Any], report: TirReport) -> 
 def load_tir(path: str | Path, **overrides: Any) -> TireParameters:
     """:func:`tir_parameters` without the report (what :func:`~tire_fmu.parameters.load_parameter_set` calls)."""
     return tir_parameters(path, **overrides)[0]
+
+
+FILE_READERS[".tir"] = load_tir
 
 
 # ---- writing --------------------------------------------------------------------------------------------------

@@ -18,7 +18,7 @@ MAX_LOAD = 20000.0
 MESH_KEYS = sc.variable_keys({k: PARAMETER_SPECS[k] for k in ("n_nodes", "n_modes")})
 
 #: ``parameter_set`` of the interface.
-PARAMETER_SET_DESCRIPTION = "built-in parameter set name or path to a parameter-set TOML file"
+PARAMETER_SET_DESCRIPTION = "built-in parameter set name or path to a parameter-set TOML or .tir file"
 
 
 def parameter_set(default: str = "thesis_205_55R16_identified") -> sc.Key:
