@@ -131,3 +131,33 @@ def test_a_tir_path_works_where_a_parameter_set_is_named(tmp_path):
     z_tir = tire_fmu.axle_height_for_load(4000.0, speed=10.0, parameter_set=str(path))
     z_set = tire_fmu.axle_height_for_load(4000.0, speed=10.0, parameter_set="thesis_205_55R16_ga")
     assert z_tir == z_set
+
+
+def test_the_fmus_initialisation_takes_a_tir_path(tmp_path):
+    """The checks of fmi2ExitInitializationMode (the FMU's TireInstance) on a .tir path: the same static state as
+    the set it was exported from, and a missing file is a clear failure."""
+    from tire_fmu.simulation.validate import check_parameters
+
+    path = write_tir(load_parameter_set("thesis_205_55R16_ga"), tmp_path / "ga.tir")
+    ok, message, _ = check_parameters(str(path))
+    ok_set, message_set, _ = check_parameters("thesis_205_55R16_ga")
+    assert ok and ok_set and message.split("initialises:")[1] == message_set.split("initialises:")[1]
+    ok, message, _ = check_parameters(str(tmp_path / "missing.tir"))
+    assert not ok and "does not exist" in message
+
+
+@pytest.mark.slow
+def test_fmu_parameter_set_string_takes_a_tir_path(tmp_path):
+    """Through the FMU (fmpy): parameter_set = a .tir path gives the outputs of the set it came from, bit for bit."""
+    from fmpy import simulate_fmu
+
+    import tire_fmu
+    from tire_fmu.simulation.fmu_cache import ensure_fmu
+
+    path = write_tir(load_parameter_set("thesis_205_55R16_ga"), tmp_path / "ga.tir")
+    z = tire_fmu.axle_height_for_load(4000.0, speed=10.0, parameter_set="thesis_205_55R16_ga")
+    runs = [simulate_fmu(str(ensure_fmu()), stop_time=0.02, output_interval=1e-3, output=["Fz", "Fx"],
+                         start_values={"axle_z": z, "speed": 10.0, "parameter_set": ps})
+            for ps in (str(path), "thesis_205_55R16_ga")]
+    assert runs[0]["Fz"][-1] == pytest.approx(4000.0, rel=1e-3)
+    assert (runs[0]["Fz"] == runs[1]["Fz"]).all() and (runs[0]["Fx"] == runs[1]["Fx"]).all()

@@ -103,14 +103,10 @@ TARGET_ENTRIES = frozenset({
     "PCFX3", "PCFY1", "PCFY2", "PCFY3", "PKX1", "PKX2", "PKX3", "PPX1", "PPX2", "PKY1", "PKY2", "PKY3", "PKY4",
     "PKY5", "PPY1", "PPY2", "PTX1", "PTX2", "PTX3", "PTY1", "PTY2", "LKX", "LKY", "LFZO", "LSGKP", "LSGAL",
     "FREQ_LAT", "FREQ_YAW", "BELT_IXX", "INFLPRES", "PFZ1"})
-#: Names of the MF-Swift structural sections the reader checks for near-miss spellings (did-you-mean).
-_CHECKED_SECTIONS = ("DIMENSION", "OPERATING_CONDITIONS", "VERTICAL", "INERTIA", "STRUCTURAL")
-_KNOWN_STRUCTURAL = frozenset(MF_UNITS) | {
-    "ASPECT_RATIO", "DAMP_LONG", "DAMP_LAT", "DAMP_YAW", "DAMP_WINDUP", "DAMP_RESIDUAL", "DAMP_VLOW", "Q_BVX",
-    "Q_BVT", "PCFX1", "PCFX2", "PCFX3", "PCFY1", "PCFY2", "PCFY3", "PCMZ1", "GRAVITY", "IZZ", "BELT_IZZ",
-    "MC_CONTOUR_A", "MC_CONTOUR_B", "BREFF", "DREFF", "FREFF", "Q_RE0", "Q_V1", "Q_V2", "Q_FZ2", "Q_FCX", "Q_FCY",
-    "Q_CAM", "PFZ1", "Q_FCY2", "Q_CAM1", "Q_CAM2", "Q_CAM3", "Q_FYS1", "Q_FYS2", "Q_FYS3", "BOTTOM_OFFST",
-    "BOTTOM_STIFF", "Q_FZ1", "Q_FZ3", "TYRESIDE"}
+#: The MF-Swift names the reader uses: a near miss of one of them (did-you-mean) is an error when the name itself
+#: is absent from the file (``BELT_MAS`` without ``BELT_MASS``); other names of an MF file are not this reader's.
+_USED_NAMES = frozenset({k for _, k in MF_NAMES} | set(DERIVED) | set(INFORMATIONAL) | {
+    "DAMP_LONG", "DAMP_WINDUP", "LONGITUDINAL_STIFFNESS", "LATERAL_STIFFNESS", "INFLPRES", "NOMPRES"})
 RING_SECTION = "RING_MODEL"
 #: Entries that describe the file, not the tire (neither used nor reported as ignored).
 _META = frozenset({"PROPERTY_FILE_FORMAT", "NAME", "FILE_TYPE", "FILE_VERSION", "FILE_FORMAT"})
@@ -337,15 +333,16 @@ _RING_NAMES = {name.upper(): name for name in PARAMETER_SPECS}
 
 def _check_spelling(tf: TirFile) -> None:
     """Raise :class:`TirError` (file, line, did-you-mean) for an entry of ``[RING_MODEL]`` that is not a ring
-    parameter, or an entry of an MF-Swift structural section that is a near miss of a name the reader uses."""
+    parameter, or an entry that is a near miss of a name the reader uses while that name is absent."""
+    present = {k for _, k in tf.entries}
     for (section, key), e in tf.entries.items():
         if section == RING_SECTION and key not in _RING_NAMES:
             close = difflib.get_close_matches(key, list(_RING_NAMES), n=1, cutoff=0.6)
             raise TirError(f"{tf.where(e)}: unknown ring parameter {key!r}"
                            + (f"; did you mean {_RING_NAMES[close[0]]!r}?" if close else "")
                            + f" (known: {', '.join(PARAMETER_SPECS)})")
-        if section in _CHECKED_SECTIONS and key not in _KNOWN_STRUCTURAL:
-            close = difflib.get_close_matches(key, sorted(_KNOWN_STRUCTURAL), n=1, cutoff=0.85)
+        if section not in (RING_SECTION, "UNITS") and key not in _USED_NAMES:
+            close = difflib.get_close_matches(key, sorted(_USED_NAMES - present), n=1, cutoff=0.85)
             if close:
                 raise TirError(f"{tf.where(e)}: unknown entry {key!r}; did you mean {close[0]!r}?")
 
@@ -478,8 +475,9 @@ def _text(tf: TirFile, key: str):
 def _mf_format(tf: TirFile) -> str:
     """The file's own format name: ``MF 6.1`` from ``FITTYP = 61``, else its PROPERTY_FILE_FORMAT."""
     fittyp = _text(tf, "FITTYP")
-    if isinstance(fittyp, float):
-        return f"MF {fittyp / 10:.1f}" + (" (MF-Swift)" if tf.find("BELT_MASS") else "")
+    if isinstance(fittyp, float):         # FITTYP 52, 61, 62: MF 5.2, 6.1, 6.2; smaller codes (6: PAC2002) as they are
+        name = f"MF {fittyp / 10:.1f}" if fittyp >= 10 else f"FITTYP {fittyp:g}"
+        return name + (" (MF-Swift)" if tf.find("BELT_MASS") else "")
     return str(_text(tf, "PROPERTY_FILE_FORMAT") or "unknown")
 
 
