@@ -97,3 +97,14 @@ def test_fit_to_the_mf61_example_is_a_least_squares_optimum_and_matches_the_fmu(
     # the fitted file is a loadable set: its .tir export reads back as the same tire
     start, _ = tir_parameters(MF_EXAMPLE)
     assert p.m_b == start.m_b and p.R == start.R
+
+
+def test_ring_slip_stiffness_is_the_slip_sweeps():
+    """The fit's C_Fkappa route (the brush closed form at free rolling) against the slip sweep scenario's measured
+    figures for the identified set at 2 / 4 / 6 kN, 60 km/h (README, Validation scenarios: 33510 / 78831 / 134333 N,
+    Richardson from +-2.5e-4, +-5e-4 through the FMU; the two agree to 3e-6, so 2e-5 here covers the rounding)."""
+    from tire_fmu.studies.identify.tir import slip_stiffness
+
+    p = load_parameter_set()
+    for load, measured in ((2000.0, 33510.0), (4000.0, 78831.0), (6000.0, 134333.0)):
+        assert slip_stiffness(p, load, 60 / 3.6) == pytest.approx(measured, rel=2e-5)

@@ -5,14 +5,17 @@ numbers), the ring's from the model itself at the file's LONGVL on a flat road (
 model the FMU runs, bit for bit):
 
 - the tangent vertical stiffness at FNOMIN: ``scenarios.rig.tangent_stiffness`` of free rolling;
-- C_Fkappa at 0.5, 1, 1.5 FNOMIN: the ring's slip stiffness C_x = k_tx 2 a^2 of Eq. (3.107), with 2a the contact
-  length of free rolling at that load (the slip sweep measures the same, ``scenarios/slip_sweep.py``);
+- C_Fkappa at 0.5, 1, 1.5 FNOMIN: the ring's slip stiffness dF_x/dkappa at free rolling with kappa relative to the
+  free-rolling R_e, as the slip sweep defines and measures it (``scenarios/slip_sweep.py``): C_x R / R_e (1 -
+  |z_0|)^2 with C_x = k_tx 2 a^2 of Eq. (3.107), 2a the contact length and z_0 = F_s0 / (3 F_max) the brush state
+  of free rolling (the sweep's Richardson figure agrees with it to 3e-6, ``tests/scenarios/test_slip_sweep.py``);
 - C_Falpha at the same loads: the cornering rig's Richardson extrapolation of F_y at +-0.25, +-0.5 deg
   (``scenarios.cornering.sweep_load``);
-- the longitudinal relaxation length sigma_kappa = a + C_x / k_bx: the tread brush's lag length a (Eqs.
-  3.105-3.108) plus the belt's sidewall spring in series (the single-contact-point model's sigma = C_Fkappa / C,
-  1/C = 1/(k_tx 2a) + 1/k_bx; Pacejka, Tire and Vehicle Dynamics, 3rd ed., Sec. 7.2 reading, with the tread's
-  spring k_tx 2a);
+- the longitudinal relaxation length sigma_kappa = a + C_Fkappa / k_bx: the tread brush's lag length a (Eqs.
+  3.105-3.108) plus the belt's sidewall spring in series.  This is the relaxation length of the single contact
+  point model, sigma = C_Fkappa / C with C the stiffness between rim and road (Pacejka, Tire and Vehicle Dynamics,
+  3rd ed., Ch. 7), here 1/C = 1/(k_tx 2a) + 1/k_bx (the tread's spring k_tx 2a and the sidewall; our reading, not
+  checked against a transient run of the ring);
 - the belt's mass and inertias and the in-plane belt frequencies with the rim fixed, sqrt(k_bx/m_b)/2pi
   (FREQ_LONG) and sqrt(k_btheta/I_by)/2pi (FREQ_WINDUP).
 
@@ -79,7 +82,7 @@ def ring_quantities(params: TireParameters, loads, speed: float, runner=None, ho
     for i, load in enumerate(loads):
         sweep = cornering.sweep_load(runner, settings, float(load), speed, spec)
         a = 0.5 * sweep["free"].contact_length
-        c_x = params.k_tx * 2.0 * a ** 2                               # Eq. (3.107)
+        c_x = slip_stiffness(params, float(load), speed)
         out["slip_stiffness"].append(c_x)
         out["cornering_stiffness"].append(cornering.cornering_stiffness(sweep["stiffness"])[0])
         out["relaxation_kappa"].append(a + c_x / params.k_bx)
@@ -89,6 +92,26 @@ def ring_quantities(params: TireParameters, loads, speed: float, runner=None, ho
     out["freq_long"] = math.sqrt(params.k_bx / params.m_b) / (2 * math.pi)
     out["freq_windup"] = math.sqrt(params.k_btheta / params.I_by) / (2 * math.pi)
     return out
+
+
+def slip_stiffness(params: TireParameters, load: float, speed: float) -> float:
+    """The ring's slip stiffness dF_x/dkappa [N] at free rolling, kappa relative to the free-rolling R_e
+    (module docstring): C_x R / R_e (1 - |z_0|)^2, C_x = k_tx 2 a^2 (Eq. 3.107), z_0 = F_s0 / (3 F_max).
+
+    Args:
+        params: the set; load: F_z [N]; speed: V [m/s] > 0.
+    """
+    from ...models.config import ModelConfig
+    from ...models.coupled import CoupledTireModel
+    from ...physics.longitudinal import friction_limit
+
+    model = CoupledTireModel(params, ModelConfig())
+    model.initialise(axle_z=model.axle_height_for_load(load, speed), speed=speed)
+    y, c = model.grid.y, model.grid.contact                # y = (dx, dz, vx, vz, theta_r, omega_b, omega_a, F_cx, F_s)
+    c_x = params.k_tx * 2.0 * (0.5 * c.length) ** 2
+    z0 = abs(y[8]) / (3.0 * friction_limit(params.mu, c.Fz, y[8], y[7])[0])
+    R_e = speed / y[6]                                     # free rolling: V / omega
+    return float(c_x * params.R / R_e * (1.0 - z0) ** 2)
 
 
 def file_quantities(mf: MFFile, loads) -> dict:
