@@ -453,11 +453,13 @@ def tir_parameters(source: str | Path | TirFile, base: str | Path = DEFAULT_SET,
         _mf_mapped(tf, base_set, values, report)
         _check_ranges(tf, values, report)
         report.from_base = {k: str(base) for k in PARAMETER_SPECS if k not in values}
+    sources = {**{k: f"{base} (base set)" for k in report.from_base}, **{k: tf.path for k in values},
+               **{k: "override" for k in overrides}}
+    if base_set is not None:
         values = {**base_set.as_dict(), **values}
     name = _text(tf, "NAME") or Path(tf.path).stem
     try:
-        params = TireParameters.from_mapping({**values, **overrides}, name=str(name),
-                                             sources={k: f"{tf.path}" for k in values})
+        params = TireParameters.from_mapping({**values, **overrides}, name=str(name), sources=sources)
     except ParameterError as exc:
         raise TirError(f"{tf.path}: {exc}") from None
     if ring:
