@@ -108,3 +108,20 @@ def test_ring_slip_stiffness_is_the_slip_sweeps():
     p = load_parameter_set()
     for load, measured in ((2000.0, 33510.0), (4000.0, 78831.0), (6000.0, 134333.0)):
         assert slip_stiffness(p, load, 60 / 3.6) == pytest.approx(measured, rel=2e-5)
+
+
+@pytest.mark.slow
+def test_identify_tir_cli_writes_loadable_sets_and_the_json(tmp_path, capsys):
+    """``tire-fmu identify tir FILE.tir``: the TOML and the .tir it writes are the same loadable set, and the JSON
+    has every quantity beside the file's own value under the issue's keys."""
+    out = tmp_path / "id"
+    assert main(["identify", "tir", str(MF_EXAMPLE), "--out", str(out), "--no-fmu-check", "--json"]) == 0
+    summary = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
+    assert summary["tir"] == str(out / "identify_tir.tir")
+    assert load_parameter_set(str(out / "identify_tir.tir")) == load_parameter_set(str(out / "identify_tir.toml"))
+    report = json.loads((out / "identify_tir.json").read_text())
+    for key in ("vertical_stiffness_N_per_m", "slip_stiffness_N", "cornering_stiffness_N_per_rad"):
+        assert set(report[key]) == {"file", "ring", "relative_error"}
+    assert set(report["relaxation_length_m"]) == {"longitudinal", "lateral"}
+    assert report["loads_N"] == [2000.0, 4000.0, 6000.0]
+    assert main(["identify", "static", str(MF_EXAMPLE)]) == 2          # a file only for tir
