@@ -69,13 +69,13 @@ def test_tir_export_writes_a_loadable_file_with_the_rings_vertical_stiffness(tmp
 
 @pytest.mark.slow
 def test_fit_to_the_mf61_example_is_a_least_squares_optimum_and_matches_the_fmu():
-    """The fitted ring: the vertical stiffness at FNOMIN within 1 % (measured +0.14 %: the foundation factor is
-    free and only k_tx's contact length couples it to the rest), BELT_MASS / BELT_IYY / FREQ_WINDUP exact (taken
+    """The fitted ring: the vertical stiffness at FNOMIN within 0.1 % (measured +0.010 %: its residual is weighted
+    10x, VERTICAL_WEIGHT, and the foundation factor is free), BELT_MASS / BELT_IYY / FREQ_WINDUP exact (taken
     from the file), and an optimum of its cost: moving k_tx or k_bx by +-2 % raises the sum of squares.  Through
     the FMU the fitted set gives the Python route's C_Falpha and vertical stiffness bit for bit."""
     res = fit_tir(MF_EXAMPLE, fmu_check=True)
     r = res.report
-    assert abs(r["vertical_stiffness_N_per_m"]["relative_error"]) < 0.01
+    assert abs(r["vertical_stiffness_N_per_m"]["relative_error"]) < 1e-3
     for key in ("belt_mass_kg", "belt_iyy_kg_m2", "freq_windup_Hz"):
         assert r[key]["relative_error"] == pytest.approx(0.0, abs=1e-12)
     chk = r["fmu_check"]

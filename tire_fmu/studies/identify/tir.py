@@ -25,8 +25,8 @@ Free parameters (a choice; the thesis has no such fit):
   p0 = NOMPRES, R = UNLOADED_RADIUS - h0, c_bz, c_bx, c_btheta (``parameters/tir.py``'s mapping);
 - fitted by least squares (``scipy.optimize.least_squares``, in ln p, relative residuals, all weights 1):
   a factor s on the sidewall foundation k_u, k_v (and on k_bz, which keeps the coupling margin of
-  ``sets.check_coupling``), k_tx, and k_bx; to the vertical stiffness (1 residual), C_Fkappa and C_Falpha (3 each),
-  sigma_kappa (3) and FREQ_LONG (1).  The lateral tread stiffness is not a free parameter: the out-of-plane layer
+  ``sets.check_coupling``), k_tx, and k_bx; to the vertical stiffness (1 residual, weight :data:`VERTICAL_WEIGHT`),
+  C_Fkappa and C_Falpha (3 each), sigma_kappa (3) and FREQ_LONG (1).  The lateral tread stiffness is not a free parameter: the out-of-plane layer
   takes c_py = k_tx (lead's decision, ``parameters/out_of_plane.py`` item 4), so one k_tx serves C_Fkappa and
   C_Falpha and the fit balances them;
 - reported, not fitted: the lateral relaxation length (``scenarios.lateral_relaxation.step_response``, equal-area
@@ -55,6 +55,9 @@ from .result import IdentificationResult
 
 #: Loads of the comparison, as fractions of FNOMIN (issue 25).
 LOAD_FRACTIONS = (0.5, 1.0, 1.5)
+#: Weight of the vertical stiffness's residual (the others 1): the one quantity the ring matches exactly, so the
+#: static stiffness is the file's and the tread and sidewall parameters share the rest (a choice).
+VERTICAL_WEIGHT = 10.0
 #: The fitted parameters (ln p): the foundation factor's reference names and the two stiffnesses.
 FIT_NAMES = ("foundation_factor", "k_tx", "k_bx")
 
@@ -133,7 +136,7 @@ def _with(start: TireParameters, x: np.ndarray) -> TireParameters:
 
 def _residuals(ring: dict, target: dict) -> np.ndarray:
     """Relative residuals ring / file - 1 of the fitted quantities (module docstring)."""
-    r = [ring["vertical_stiffness"] / target["vertical_stiffness"] - 1.0]
+    r = [VERTICAL_WEIGHT * (ring["vertical_stiffness"] / target["vertical_stiffness"] - 1.0)]
     for key in ("slip_stiffness", "cornering_stiffness", "relaxation_kappa"):
         r += [a / b - 1.0 for a, b in zip(ring[key], target[key])]
     if "FREQ_LONG" in target:
@@ -239,7 +242,7 @@ def _report(path, loads, speed, start, fitted, sol, target, ring, loader) -> dic
         if entry in target:
             rep[key] = _pair(target[entry], value)
     rep["fit"] = {"free": list(FIT_NAMES), "start": _free_values(start, start), "fitted": _free_values(start, fitted),
-                  "residuals": [float(r) for r in sol.fun], "rms_relative_residual": float(np.sqrt(np.mean(sol.fun ** 2))),
+                  "residuals": [float(r) for r in sol.fun], "rms_relative_residual": float(np.sqrt(np.mean(sol.fun ** 2))), "vertical_weight": VERTICAL_WEIGHT,
                   "nfev": int(sol.nfev), "status": sol.message,
                   "fitted_to": ["vertical_stiffness", "slip_stiffness x3", "cornering_stiffness x3",
                                 "relaxation_length longitudinal x3"] + (["FREQ_LONG"] if "FREQ_LONG" in target else []),
