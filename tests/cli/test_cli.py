@@ -25,7 +25,7 @@ def test_every_subcommand_is_one_module():
         (name, parser), = sub.choices.items()          # one sub-command per module, named after it
         assert name == module.__name__.rsplit(".", 1)[1] and callable(parser.get_default("func"))
         names.append(name)
-    assert names == ["run", "modes", "bench", "build", "validate", "identify", "sweep"]
+    assert names == ["run", "modes", "bench", "build", "validate", "identify", "sweep", "tir"]
 
 
 def test_sweep_methods_come_from_the_collocation_registry():
