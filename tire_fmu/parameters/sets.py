@@ -49,7 +49,7 @@ import math
 from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path
-from typing import Any, Mapping
+from typing import Any, Callable, Mapping
 
 from .spec import ParameterError, ParameterSchema, ParameterSpec
 
@@ -319,6 +319,11 @@ def _resolve_source(source: str | Path) -> tuple[str, bytes]:
     return str(path), path.read_bytes()
 
 
+#: Readers of parameter files other than TOML, by file suffix: ``{".tir": reader(path, **overrides)}``.  The
+#: modules that read them register here (:mod:`.tir`, imported by the package), so this module imports none of them.
+FILE_READERS: dict[str, Callable[..., "TireParameters"]] = {}
+
+
 def load_parameter_set(source: str | Path = DEFAULT_SET, **overrides: Any) -> TireParameters:
     """Load and validate a parameter set.
 
@@ -327,11 +332,17 @@ def load_parameter_set(source: str | Path = DEFAULT_SET, **overrides: Any) -> Ti
             (tables ``geometry``, ``flexible_ring``, ``rigid_ring``, ``discretisation``; entries
             ``name = {value = ..., unit = "...", source = "..."}``; a plain number is accepted and then
             means the specification's SI unit). Files written by ``tire-fmu identify`` have this layout.
+            A path ending in ``.tir`` is a TeimOrbit tire property file (:mod:`.tir`: a ring file written by
+            ``tire-fmu tir export``, or an MF 6.1 / MF-Swift file mapped onto the default set); a relative
+            path is relative to the current working directory.
         **overrides: parameter values replacing those of the file (SI units).
 
     Raises:
         ParameterError: unknown table or key, unit mismatch, missing, non-finite or out-of-range value.
     """
+    reader = FILE_READERS.get(Path(str(source)).suffix.lower())
+    if reader is not None:                       # e.g. a TeimOrbit .tir property file (parameters/tir.py)
+        return reader(source, **overrides)
     label, raw = _resolve_source(source)
     parsed = SCHEMA.parse_toml(raw, label)      # its errors start with the file (and name the [table])
     # Every message about the file's contents names the file, and a value's also its [table] (the value as
