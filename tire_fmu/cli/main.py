@@ -1,4 +1,4 @@
-"""Command-line interface: tire-fmu run | modes | bench | build | validate | identify | sweep.
+"""Command-line interface: tire-fmu run | modes | bench | build | validate | identify | sweep | road-eval.
 
 Each sub-command is one module of this package with ``add_subcommands(subparsers)``, which adds its parser
 and sets ``func``; :func:`main` parses and calls ``args.func(args)`` (the exit code).  A user's mistake (a bad
@@ -11,10 +11,10 @@ from __future__ import annotations
 import argparse
 import sys
 
-from . import bench, build, identify, modes, run, sweep, validate
+from . import bench, build, identify, modes, road_eval, run, sweep, validate
 
 #: The sub-command modules, in the order of ``tire-fmu --help``.
-SUBCOMMANDS = (run, modes, bench, build, validate, identify, sweep)
+SUBCOMMANDS = (run, modes, bench, build, validate, identify, sweep, road_eval)
 
 #: The one-line description of ``tire-fmu --help`` (plain text: argparse prints it as it is).
 DESCRIPTION = ("The coupled rigid-flexible ring tire model of the 205/55R16 thesis as an FMI 2.0 co-simulation FMU: "

@@ -31,13 +31,14 @@ Everything is SI: u, v, x, y, z in metres, phi in radians, slope and banking in 
 from __future__ import annotations
 
 import difflib
+import functools
 import math
 import re
 from pathlib import Path
 
 import numpy as np
 
-from .profiles import RoadError
+from .profiles import GridProfile, RoadError
 
 #: border modes (ASAM OpenCRG 1.2, options BORDER_MODE_U/V)
 BORDER_NONE, BORDER_ZERO, BORDER_KEEP, BORDER_REPEAT, BORDER_REFLECT = 0, 1, 2, 3, 4
@@ -366,6 +367,12 @@ class CrgRoad:
         self.def_zstart, self.def_zend = "reference_line_start_z" in h, "reference_line_end_z" in h
         self.has_bank = self.bank_first != 0.0 or h.get("reference_line_end_b", 0.0) != 0.0
         cols = {kind: k for k, (kind, _) in enumerate(hdr.channels) if kind != "z"}
+        for kind, k in cols.items():                      # the first heading is the header's (replaced below)
+            bad = np.flatnonzero(np.isnan(records[1 if kind == "phi" else 0:, k]))
+            if len(bad):
+                raise CrgError(f"{hdr.path}: data record {int(bad[0]) + (2 if kind == 'phi' else 1)}: reference "
+                               f"line {kind} is missing (NaN); a damaged file? (binary data shifted, "
+                               f"{len(hdr.data)} bytes after the '$$$$' line)")
         self.phi = records[:, cols["phi"]].copy() if "phi" in cols else None
         if self.phi is not None:
             self.phi[0] = self.phi_first                  # the C reader takes the first heading from the header
@@ -953,3 +960,61 @@ def read_crg(path: str | Path) -> CrgRoad:
     if hdr.data is None:
         raise CrgError(f"{p}: no data section (a '$$$$' line followed by the data) in the file or its includes")
     return CrgRoad(hdr, _records(hdr))
+
+
+def is_straight_along_x(road: CrgRoad) -> bool:
+    """True if the road's reference line is straight along +x (then world (x, y) = (x_ref(u), y0 + v))."""
+    heading = np.array([road.phi_first, road.phi_last] + ([] if road.phi is None else list(road.phi)))
+    return bool(np.all(np.abs(np.sin(heading)) < 1e-12) and np.all(np.cos(heading) > 0.0)
+                and np.all(np.abs(road.y - road.y0) < 1e-12))
+
+
+@functools.lru_cache(maxsize=4)
+def _world_grid(path: str, mtime_ns: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(xs, ys, Z) [m] of the world road of an OpenCRG file (see :func:`crg_grid_profile`); remembered per file
+    version (every instance and reset of the FMU asks again)."""
+    road = read_crg(path)
+    if is_straight_along_x(road):
+        xs = road.x.copy()
+        ys = road.y0 + road.v
+        U, V = np.meshgrid(road.u0 + road.du * np.arange(road.nu), road.v, indexing="ij")
+        return xs, ys, road.eval_uv(U, V)
+    # curved or turned: sample z(x, y) on a world grid of the road's own increments over its area and a margin
+    dv = float(np.min(np.diff(road.v)))
+    U, V = np.meshgrid(road.u0 + road.du * np.arange(road.nu), road.v[[0, -1]], indexing="ij")
+    X, Y = road.uv_to_xy(U, V)
+    margin = 0.5
+    xs = np.arange(X.min() - margin, X.max() + margin + road.du, road.du)
+    ys = np.arange(Y.min() - margin, Y.max() + margin + dv, dv)
+    if len(xs) * len(ys) > 20_000_000:
+        raise CrgError(f"{path}: the curved road's world grid would have {len(xs)} x {len(ys)} points "
+                       "(over 2e7); the world road needs a straight reference line for a road this large")
+    Xg, Yg = np.meshgrid(xs, ys, indexing="ij")
+    Z = np.empty(Xg.shape)
+    for i in range(0, len(xs), 200):                      # in blocks: the search holds a few arrays per point
+        Z[i:i + 200] = road.eval_xy(Xg[i:i + 200], Yg[i:i + 200]).reshape(Xg[i:i + 200].shape)
+    return xs, ys, Z
+
+
+def crg_grid_profile(path: str | Path) -> GridProfile:
+    """The OpenCRG road at ``path`` as a world road (a :class:`~.profiles.GridProfile` z(x, y), bilinear).
+
+    A reference line straight along +x (after the file's modifiers, by default the C API's move of the start of
+    the right border to the origin, heading 0) gives the CRG grid itself: exact at every point, the C API's
+    bilinear cells.  A curved (or turned) road is sampled exactly (:meth:`CrgRoad.eval_xy`) at the nodes of a
+    world grid of its own increments (du along x, the smallest dv along y) over its area and 0.5 m around, and
+    interpolated bilinearly between (an interpolation of the same order as the CRG grid's own).  Beyond the grid
+    the world road holds its border value (the C API's default border mode 2 without offset); a NaN (border mode
+    0) is an error.
+    """
+    p = resolve_crg_path(path)
+    if not p.is_file():
+        raise CrgError(f"OpenCRG file {str(path)!r} does not exist (relative paths: from the working directory, "
+                       f"or a sample in {DATA_DIR})")
+    xs, ys, Z = _world_grid(str(p.resolve()), p.stat().st_mtime_ns)
+    if np.isnan(Z).any():
+        raise CrgError(f"{p}: the road has no value at some points of its world grid (BORDER_MODE 0); use "
+                       "border mode 1-4 for the world road")
+    profile = GridProfile(xs, ys, Z, label=str(p))
+    profile.crg_path = str(p)
+    return profile
