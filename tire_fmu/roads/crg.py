@@ -74,6 +74,8 @@ DEFAULT_MODIFIERS = {"grid_nan_mode": 2, "refpoint_x": 0.0, "refpoint_y": 0.0, "
                      "refpoint_phi": 0.0}
 _NUMBER = re.compile(r"\s*[+-]?(\d+\.?\d*|\.\d+)([eEdD][+-]?\d+)?")
 _MAX_BORDER_ERROR = 1.0e-8      # the C API's tolerance at the v borders of an explicit v grid [m]
+#: the world grid of a curved road reaches this far beyond the road [m] (then held): a run-in of 2 m before it
+MARGIN = 2.5
 
 
 class CrgError(RoadError):
@@ -979,11 +981,11 @@ def _world_grid(path: str, mtime_ns: int) -> tuple[np.ndarray, np.ndarray, np.nd
         ys = road.y0 + road.v
         U, V = np.meshgrid(road.u0 + road.du * np.arange(road.nu), road.v, indexing="ij")
         return xs, ys, road.eval_uv(U, V)
-    # curved or turned: sample z(x, y) on a world grid of the road's own increments over its area and a margin
+    # curved or turned: sample z(x, y) on a world grid of the road's own increments over its area and MARGIN
     dv = float(np.min(np.diff(road.v)))
     U, V = np.meshgrid(road.u0 + road.du * np.arange(road.nu), road.v[[0, -1]], indexing="ij")
     X, Y = road.uv_to_xy(U, V)
-    margin = 0.5
+    margin = MARGIN
     xs = np.arange(X.min() - margin, X.max() + margin + road.du, road.du)
     ys = np.arange(Y.min() - margin, Y.max() + margin + dv, dv)
     if len(xs) * len(ys) > 20_000_000:
@@ -1002,7 +1004,7 @@ def crg_grid_profile(path: str | Path) -> GridProfile:
     A reference line straight along +x (after the file's modifiers, by default the C API's move of the start of
     the right border to the origin, heading 0) gives the CRG grid itself: exact at every point, the C API's
     bilinear cells.  A curved (or turned) road is sampled exactly (:meth:`CrgRoad.eval_xy`) at the nodes of a
-    world grid of its own increments (du along x, the smallest dv along y) over its area and 0.5 m around, and
+    world grid of its own increments (du along x, the smallest dv along y) over its area and MARGIN = 2.5 m around, and
     interpolated bilinearly between (an interpolation of the same order as the CRG grid's own).  Beyond the grid
     the world road holds its border value (the C API's default border mode 2 without offset); a NaN (border mode
     0) is an error.
@@ -1013,8 +1015,8 @@ def crg_grid_profile(path: str | Path) -> GridProfile:
                        f"or a sample in {DATA_DIR})")
     xs, ys, Z = _world_grid(str(p.resolve()), p.stat().st_mtime_ns)
     if np.isnan(Z).any():
-        raise CrgError(f"{p}: the road has no value at some points of its world grid (BORDER_MODE 0); use "
-                       "border mode 1-4 for the world road")
+        raise CrgError(f"{p}: the road has no value (NaN) at some points of its world grid: missing grid values "
+                       "kept (a $ROAD_CRG_MODS block without GRID_NAN_MODE 1 or 2) or BORDER_MODE 0")
     profile = GridProfile(xs, ys, Z, label=str(p))
     profile.crg_path = str(p)
     return profile

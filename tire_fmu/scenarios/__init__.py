@@ -65,6 +65,7 @@ RUNNERS = {
     "lateral_relaxation": "tire_fmu.scenarios.lateral_relaxation:run",
     "lateral_stiffness": "tire_fmu.scenarios.lateral_stiffness:run",
     "combined_slip": "tire_fmu.scenarios.combined_slip:run",
+    "ride": "tire_fmu.scenarios.ride:run",
 }
 
 REPO_SCENARIOS = Path(__file__).resolve().parents[2] / "scenarios"
