@@ -38,7 +38,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .profiles import GridProfile, RoadError
+from .profiles import ROAD_TYPES, GridProfile, RoadError
 
 #: border modes (ASAM OpenCRG 1.2, options BORDER_MODE_U/V)
 BORDER_NONE, BORDER_ZERO, BORDER_KEEP, BORDER_REPEAT, BORDER_REFLECT = 0, 1, 2, 3, 4
@@ -1020,3 +1020,13 @@ def crg_grid_profile(path: str | Path) -> GridProfile:
     profile = GridProfile(xs, ys, Z, label=str(p))
     profile.crg_path = str(p)
     return profile
+
+
+def _from_spec(spec: dict) -> GridProfile:
+    """The road type ``crg`` of :func:`~.profiles.profile_from_spec` (``{"type": "crg", "path": ...}``)."""
+    if set(spec) != {"path"}:
+        raise RoadError(f"road type 'crg' takes exactly 'path' (and 'cross_slope'), got {sorted(spec)}")
+    return crg_grid_profile(spec["path"])
+
+
+ROAD_TYPES["crg"] = _from_spec

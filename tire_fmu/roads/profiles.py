@@ -660,6 +660,11 @@ class Road:
         return self.profile.max_height()
 
 
+#: road types built by other modules of the road layer: type -> builder of the spec's fields (``"crg"``:
+#: :mod:`.crg`, registered when the package is imported); their string form is ``"TYPE:PATH"``
+ROAD_TYPES: dict = {}
+
+
 def profile_from_spec(spec: dict | str | None) -> Profile:
     """Build a profile from a scenario/FMU specification.
 
@@ -667,16 +672,17 @@ def profile_from_spec(spec: dict | str | None) -> Profile:
     trapezoidal_cleat, half_round_cleat, step, pothole, random, csv} and the type's fields (SI units:
     ``height``, ``width``, ``position``, ``top_width``, ``ramp_length``, ``radius``, ``centre``, ``depth``,
     ``length``, ``path``; ``grid`` (:class:`GridProfile`, :func:`read_grid_csv`) takes ``path``; ``crg`` (an
-    ASAM OpenCRG file, :func:`tire_fmu.roads.crg.crg_grid_profile`) takes ``path``, also as ``"crg:PATH"``; every type takes
-    ``cross_slope`` [1], dz/dy of the world road, |cross_slope| <= 0.5; for ``random`` (:class:`RandomProfile`): ``rms`` and ``seed``, optionally
+    ASAM OpenCRG file, :func:`tire_fmu.roads.crg.crg_grid_profile`) takes ``path``, also as ``"crg:PATH"``;
+    every type takes ``cross_slope`` [1], dz/dy of the world road, |cross_slope| <= 0.5; for ``random`` (:class:`RandomProfile`): ``rms`` and ``seed``, optionally
     ``wavelength_min``, ``wavelength_max``, ``length``, ``spacing``); a string
     ``"rectangular_cleat:height=0.01,width=0.02,position=1.0"`` or ``"random:rms=0.004,seed=1"``; or a
     path to a CSV file (s, z).
     """
     if spec is None or spec == "" or spec == "flat":
         return FlatProfile()
-    if isinstance(spec, str) and spec.strip()[:4].lower() == "crg:":
-        return profile_from_spec({"type": "crg", "path": spec.strip()[4:].strip()})
+    if isinstance(spec, str) and spec.partition(":")[0].strip().lower() in ROAD_TYPES:
+        kind, _, rest = spec.partition(":")               # "crg:PATH": the rest is the path
+        return profile_from_spec({"type": kind.strip().lower(), "path": rest.strip()})
     if isinstance(spec, str):
         text = spec.strip()
         if ":" in text and not Path(text).is_file():
@@ -730,13 +736,11 @@ def profile_from_spec(spec: dict | str | None) -> Profile:
         if set(spec) != {"path"}:
             raise RoadError(f"road type 'grid' takes exactly 'path' (and 'cross_slope'), got {sorted(spec)}")
         return GridProfile.from_csv(spec["path"])
-    if kind == "crg":
-        if set(spec) != {"path"}:
-            raise RoadError(f"road type 'crg' takes exactly 'path' (and 'cross_slope'), got {sorted(spec)}")
-        from .crg import crg_grid_profile               # the OpenCRG layer builds on this module
-        return crg_grid_profile(spec["path"])
+    if kind in ROAD_TYPES:
+        return ROAD_TYPES[kind](spec)
     if kind not in builders:
-        raise RoadError(f"unknown road type {kind!r}; known: {sorted(builders) + ['crg', 'csv', 'grid', 'random']}")
+        known = sorted(builders) + sorted(ROAD_TYPES) + ["csv", "grid", "random"]
+        raise RoadError(f"unknown road type {kind!r}; known: {known}")
     cls, fields = builders[kind]
     if set(spec) != set(fields):
         raise RoadError(f"road type {kind!r} needs fields {fields}, got {sorted(spec)}")

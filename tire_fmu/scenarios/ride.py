@@ -161,11 +161,10 @@ def run(spec: dict, out_dir, name, backend: str = "fmu") -> dict:
 
 
 def _write_csv(path: Path, rec: Mapping[str, np.ndarray]) -> None:
-    cols = ["time", "x", "road_z"] + (["road_eval_z", "road_compared"] if "road_eval_z" in rec else []) \
-        + list(QC_SIGNALS) \
-        + list(TIRE_SIGNALS)
-    units = {"time": "s", "x": "m", "road_z": "m", "road_eval_z": "m", "road_compared": "1", "axle_z": "m", "axle_vz": "m/s",
-             "body_z": "m", "body_vz": "m/s", "body_acc": "m/s2", "suspension_force": "N", "Fz": "N", "Fx": "N",
+    cols = (["time", "x", "road_z"] + (["road_eval_z", "road_compared"] if "road_eval_z" in rec else [])
+            + list(QC_SIGNALS) + list(TIRE_SIGNALS))
+    units = {"time": "s", "x": "m", "road_z": "m", "road_eval_z": "m", "road_compared": "1", "axle_z": "m",
+             "axle_vz": "m/s", "body_z": "m", "body_vz": "m/s", "body_acc": "m/s2", "suspension_force": "N", "Fz": "N", "Fx": "N",
              "My": "N.m", "omega": "rad/s", "contact_length": "m", "loaded_radius": "m"}
     with path.open("w", newline="") as fh:
         w = csv.writer(fh)
