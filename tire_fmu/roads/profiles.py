@@ -671,9 +671,9 @@ def profile_from_spec(spec: dict | str | None) -> Profile:
     Accepted forms: ``None``/``""``/``"flat"``; a dict with ``type`` in {flat, rectangular_cleat,
     trapezoidal_cleat, half_round_cleat, step, pothole, random, csv} and the type's fields (SI units:
     ``height``, ``width``, ``position``, ``top_width``, ``ramp_length``, ``radius``, ``centre``, ``depth``,
-    ``length``, ``path``; ``grid`` (:class:`GridProfile`, :func:`read_grid_csv`) takes ``path``; ``crg`` (an
-    ASAM OpenCRG file, :func:`tire_fmu.roads.crg.crg_grid_profile`) takes ``path``, also as ``"crg:PATH"``;
-    every type takes ``cross_slope`` [1], dz/dy of the world road, |cross_slope| <= 0.5; for ``random`` (:class:`RandomProfile`): ``rms`` and ``seed``, optionally
+    ``length``, ``path``; ``grid`` (:class:`GridProfile`, :func:`read_grid_csv`) and ``crg`` (an OpenCRG file,
+    :mod:`.crg`; also ``"crg:PATH"``) take ``path``; every type takes ``cross_slope`` [1], dz/dy of the world road,
+    |cross_slope| <= 0.5; for ``random`` (:class:`RandomProfile`): ``rms`` and ``seed``, optionally
     ``wavelength_min``, ``wavelength_max``, ``length``, ``spacing``); a string
     ``"rectangular_cleat:height=0.01,width=0.02,position=1.0"`` or ``"random:rms=0.004,seed=1"``; or a
     path to a CSV file (s, z).
@@ -739,8 +739,7 @@ def profile_from_spec(spec: dict | str | None) -> Profile:
     if kind in ROAD_TYPES:
         return ROAD_TYPES[kind](spec)
     if kind not in builders:
-        known = sorted(builders) + sorted(ROAD_TYPES) + ["csv", "grid", "random"]
-        raise RoadError(f"unknown road type {kind!r}; known: {known}")
+        raise RoadError(f"unknown road type {kind!r}; known: {sorted([*builders, *ROAD_TYPES, 'csv', 'grid', 'random'])}")
     cls, fields = builders[kind]
     if set(spec) != set(fields):
         raise RoadError(f"road type {kind!r} needs fields {fields}, got {sorted(spec)}")
