@@ -22,10 +22,10 @@ def test_every_subcommand_is_one_module():
     for module in SUBCOMMANDS:
         sub = argparse.ArgumentParser().add_subparsers(dest="command")
         module.add_subcommands(sub)
-        (name, parser), = sub.choices.items()          # one sub-command per module, named after it
-        assert name == module.__name__.rsplit(".", 1)[1] and callable(parser.get_default("func"))
+        (name, parser), = sub.choices.items()          # one sub-command per module, named after it ("_" -> "-")
+        assert name == module.__name__.rsplit(".", 1)[1].replace("_", "-") and callable(parser.get_default("func"))
         names.append(name)
-    assert names == ["run", "modes", "bench", "build", "validate", "identify", "sweep"]
+    assert names == ["run", "modes", "bench", "build", "validate", "identify", "sweep", "road-eval"]
 
 
 def test_sweep_methods_come_from_the_collocation_registry():

@@ -25,7 +25,7 @@ heavy = sorted(m for m in sys.modules if any(m == h or m.startswith(h + ".") for
 print(json.dumps(heavy))
 """
 
-COMMANDS = ("run", "modes", "bench", "build", "validate", "identify", "sweep")
+COMMANDS = ("run", "modes", "bench", "build", "validate", "identify", "sweep", "road-eval")
 
 
 @pytest.mark.parametrize("argv", [["--version"], ["--help"]] + [[c, "--help"] for c in COMMANDS],

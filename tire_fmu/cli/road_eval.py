@@ -9,8 +9,6 @@ from __future__ import annotations
 
 import sys
 
-import numpy as np
-
 
 def add_subcommands(subparsers) -> None:
     """Add ``road-eval`` to the main CLI's sub-parser group (sets ``func``)."""
@@ -20,8 +18,10 @@ def add_subcommands(subparsers) -> None:
     r.set_defaults(func=cmd_road_eval)
 
 
-def read_pairs(lines, source: str = "stdin") -> np.ndarray:
-    """The (n, 2) array of the "a b" lines; ValueError naming the line of a malformed one."""
+def read_pairs(lines, source: str = "stdin"):
+    """The (n, 2) float array of the "a b" lines; ValueError naming the line of a malformed one."""
+    import numpy as np                  # here, not at import: the CLI's --help stays light (tests/cli/test_startup)
+
     pairs = []
     for k, line in enumerate(lines, 1):
         text = line.split("#")[0].strip()
