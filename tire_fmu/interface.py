@@ -211,7 +211,8 @@ CONFIG: dict[str, Variable] = {v.name: v for v in (
              "set to a value other than their start value, so writing every start value keeps the chosen set)"),
     Variable("road_profile", "String", "parameter", None, "", None, None,
              "Road obstacle profile: '' (flat), 'TYPE:key=value,...' (e.g. "
-             "'rectangular_cleat:height=0.02,width=0.05,position=3.0') or a CSV path (s [m], z [m])"),
+             "'rectangular_cleat:height=0.02,width=0.05,position=3.0'), 'crg:PATH' (an ASAM OpenCRG road, the "
+             "world road z(x, y)) or a CSV path (s [m], z [m])"),
     Variable("rro_profile", "String", "parameter", None, "", None, None,
              "Radial run-out: a CSV path or harmonics; '' for none"),
     _real("drum_radius", "parameter", "m", 0.0, 0.0, None,
