@@ -660,20 +660,29 @@ class Road:
         return self.profile.max_height()
 
 
+#: road types built by other modules of the road layer: type -> builder of the spec's fields (``"crg"``:
+#: :mod:`.crg`, registered when the package is imported); their string form is ``"TYPE:PATH"``
+ROAD_TYPES: dict = {}
+
+
 def profile_from_spec(spec: dict | str | None) -> Profile:
     """Build a profile from a scenario/FMU specification.
 
     Accepted forms: ``None``/``""``/``"flat"``; a dict with ``type`` in {flat, rectangular_cleat,
     trapezoidal_cleat, half_round_cleat, step, pothole, random, csv} and the type's fields (SI units:
     ``height``, ``width``, ``position``, ``top_width``, ``ramp_length``, ``radius``, ``centre``, ``depth``,
-    ``length``, ``path``; ``grid`` (:class:`GridProfile`, :func:`read_grid_csv`) takes ``path``; every type takes
-    ``cross_slope`` [1], dz/dy of the world road, |cross_slope| <= 0.5; for ``random`` (:class:`RandomProfile`): ``rms`` and ``seed``, optionally
+    ``length``, ``path``; ``grid`` (:class:`GridProfile`, :func:`read_grid_csv`) and ``crg`` (an OpenCRG file,
+    :mod:`.crg`; also ``"crg:PATH"``) take ``path``; every type takes ``cross_slope`` [1], dz/dy of the world road,
+    |cross_slope| <= 0.5; for ``random`` (:class:`RandomProfile`): ``rms`` and ``seed``, optionally
     ``wavelength_min``, ``wavelength_max``, ``length``, ``spacing``); a string
     ``"rectangular_cleat:height=0.01,width=0.02,position=1.0"`` or ``"random:rms=0.004,seed=1"``; or a
     path to a CSV file (s, z).
     """
     if spec is None or spec == "" or spec == "flat":
         return FlatProfile()
+    if isinstance(spec, str) and spec.partition(":")[0].strip().lower() in ROAD_TYPES:
+        kind, _, rest = spec.partition(":")               # "crg:PATH": the rest is the path
+        return profile_from_spec({"type": kind.strip().lower(), "path": rest.strip()})
     if isinstance(spec, str):
         text = spec.strip()
         if ":" in text and not Path(text).is_file():
@@ -727,8 +736,10 @@ def profile_from_spec(spec: dict | str | None) -> Profile:
         if set(spec) != {"path"}:
             raise RoadError(f"road type 'grid' takes exactly 'path' (and 'cross_slope'), got {sorted(spec)}")
         return GridProfile.from_csv(spec["path"])
+    if kind in ROAD_TYPES:
+        return ROAD_TYPES[kind](spec)
     if kind not in builders:
-        raise RoadError(f"unknown road type {kind!r}; known: {sorted(builders) + ['csv', 'grid', 'random']}")
+        raise RoadError(f"unknown road type {kind!r}; known: {sorted([*builders, *ROAD_TYPES, 'csv', 'grid', 'random'])}")
     cls, fields = builders[kind]
     if set(spec) != set(fields):
         raise RoadError(f"road type {kind!r} needs fields {fields}, got {sorted(spec)}")
