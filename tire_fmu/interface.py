@@ -21,7 +21,7 @@ import math
 from dataclasses import dataclass
 from typing import Any, Mapping, Protocol
 
-from .parameters import BUILTIN_SETS, DEFAULT_SET, PARAMETER_SPECS, TireParameters
+from .parameters import APPENDED_PARAMETERS, BUILTIN_SETS, DEFAULT_SET, PARAMETER_SPECS, TireParameters
 
 #: Valid communication step sizes [s].
 MIN_STEP = 1e-6
@@ -276,8 +276,10 @@ def all_variables(defaults: TireParameters | None = None) -> dict[str, Variable]
     new_in = {k: v for k, v in inputs.items() if k not in LEGACY_INPUTS}
     new_out = {k: v for k, v in OUTPUTS.items() if k not in LEGACY_OUTPUTS}
     config = {k: v for k, v in CONFIG.items() if k not in APPENDED_CONFIG}
-    return {**{k: inputs[k] for k in LEGACY_INPUTS}, **{k: OUTPUTS[k] for k in LEGACY_OUTPUTS}, **params, **config,
-            **DIAGNOSTICS, **new_in, **new_out, **{k: CONFIG[k] for k in APPENDED_CONFIG}}
+    first = {k: v for k, v in params.items() if k not in APPENDED_PARAMETERS}
+    return {**{k: inputs[k] for k in LEGACY_INPUTS}, **{k: OUTPUTS[k] for k in LEGACY_OUTPUTS}, **first, **config,
+            **DIAGNOSTICS, **new_in, **new_out, **{k: CONFIG[k] for k in APPENDED_CONFIG},
+            **{k: params[k] for k in APPENDED_PARAMETERS}}
 
 
 def free_radius_start(params: TireParameters) -> float:

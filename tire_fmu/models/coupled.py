@@ -94,6 +94,7 @@ import numpy as np
 
 from ..interface import MAX_ABS_INPUT, MIN_STEP, MAX_STEP, ModelInputError, StepOutputs
 from ..parameters import TireParameters, check_coupling
+from ..parameters.pressure import at_inflation_pressure
 from ..physics import ring_step as rs
 from ..physics.contact import ContactError
 from ..physics.rigid_ring import N_STATES, OMEGA_A, P_IAY, ContactForces, FrictionLimitError, RigidRing
@@ -149,6 +150,8 @@ class CoupledTireModel:
 
     def __init__(self, params: TireParameters, config: ModelConfig | None = None,
                  runout: Callable[[np.ndarray], np.ndarray] | None = None):
+        # issue 24: the sidewall stiffnesses at the inflation pressure p0 (the set itself at p0 = p_ref)
+        params = at_inflation_pressure(params)
         self.params = params
         self.config = config or ModelConfig()
         self.config.validate()

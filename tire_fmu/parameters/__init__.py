@@ -4,12 +4,12 @@ Both share the specification type, value checks and TOML reader of :mod:`.spec`.
 built-in sets are in ``data/``, named after their source in the thesis.
 """
 
-from .sets import (BUILTIN_SETS, DEFAULT_SET, OPTIONAL_DEFAULTS, PARAMETER_SPECS, TREAD_STIFFNESS_REFERENCE_NODES,
+from .sets import (APPENDED_PARAMETERS, BUILTIN_SETS, DEFAULT_SET, OPTIONAL_DEFAULTS, PARAMETER_SPECS, TREAD_STIFFNESS_REFERENCE_NODES,
                    TireParameters, check_coupling, coupling_margin, load_parameter_set, n1_translation_stiffness,
                    validate_values, write_parameter_set)
 from .spec import ParameterError, ParameterSchema, ParameterSpec
 
-__all__ = ["BUILTIN_SETS", "DEFAULT_SET", "OPTIONAL_DEFAULTS", "PARAMETER_SPECS", "TREAD_STIFFNESS_REFERENCE_NODES",
+__all__ = ["APPENDED_PARAMETERS", "BUILTIN_SETS", "DEFAULT_SET", "OPTIONAL_DEFAULTS", "PARAMETER_SPECS", "TREAD_STIFFNESS_REFERENCE_NODES",
            "ParameterError", "ParameterSchema", "ParameterSpec", "TireParameters", "check_coupling",
            "coupling_margin", "load_parameter_set", "n1_translation_stiffness", "validate_values",
            "write_parameter_set"]

@@ -101,6 +101,19 @@ PARAMETER_SPECS: dict[str, ParameterSpec] = {
         _spec("C_rr", "1", "Rolling-resistance coefficient of the hysteresis moment M = -C_rr F_z R_e on the belt "
               "(not in the thesis; 0 = thesis model; default: ISO 28580 C_r = 0.010 at 80 km/h, 0.8 LI, 2 m drum, "
               "with the ring's viscous part; see longitudinal.py)", "rigid_ring", 0.0, 0.05),
+        # issue 24, not in the thesis (appended to the FMU's variables, APPENDED_PARAMETERS): vertical damping of the
+        # contact, the inflation pressure's reference and share in the sidewall stiffness, the belt's imbalance
+        _spec("c_cz", "N.s/m", "Vertical damping of the contact in parallel with the contact stiffness, on the "
+              "deflection rate (MF-Swift's residual vertical damping; 0 = thesis model; see rigid_ring.py)",
+              "rigid_ring", 0.0, 1e5),
+        _spec("p_ref", "Pa", "Inflation pressure at which the set's sidewall stiffnesses k_u, k_v, k_bx, k_bz, "
+              "k_btheta are given (the identification's; see pressure.py)", "geometry", 1e4, 1e6),
+        _spec("sidewall_pressure_share", "1", "Share of the sidewall stiffnesses proportional to the inflation "
+              "pressure at p_ref (1: a pressurised membrane sidewall; see pressure.py)", "geometry", 0.0, 1.0),
+        _spec("imbalance", "kg.m", "Static mass imbalance m e of the belt (0 = none; see rigid_ring.py)",
+              "rigid_ring", 0.0, 0.1),
+        _spec("imbalance_angle", "rad", "Belt angle of the static imbalance at rim angle 0, from the top towards +x",
+              "rigid_ring", -2.0 * math.pi, 2.0 * math.pi),
         # discretisation
         _spec("n_nodes", "1", "Number of nodes of the discretised flexible ring", "discretisation", 24, 4096, True),
         _spec("n_modes", "1", "Number of ring modes kept in the modal compliance", "discretisation", 1, 1000, True),
@@ -111,7 +124,12 @@ PARAMETER_SPECS: dict[str, ParameterSpec] = {
 SCHEMA = ParameterSchema(PARAMETER_SPECS)
 
 #: Parameters that a file may omit (not in the thesis's tables), with their default values.
-OPTIONAL_DEFAULTS = {"mu": 1.0, "k_tx": 1.52e7, "C_rr": 0.0069}
+OPTIONAL_DEFAULTS = {"mu": 1.0, "k_tx": 1.52e7, "C_rr": 0.0069, "c_cz": 150.0, "p_ref": 2.1e5,
+                     "sidewall_pressure_share": 1.0, "imbalance": 0.0, "imbalance_angle": 0.0}
+
+#: Parameters added after the FMU's first release (issue 24): the FMU declares them after every other variable
+#: (:func:`tire_fmu.interface.all_variables`), so that no value reference before them moves.
+APPENDED_PARAMETERS = ("c_cz", "p_ref", "sidewall_pressure_share", "imbalance", "imbalance_angle")
 
 BUILTIN_SETS = ("thesis_205_55R16_identified", "thesis_205_55R16_ga", "thesis_205_55R16_cleat_peaks")
 DEFAULT_SET = "thesis_205_55R16_identified"
@@ -150,6 +168,11 @@ class TireParameters:
     c_btheta: float
     k_tx: float
     C_rr: float
+    c_cz: float = 150.0
+    p_ref: float = 2.1e5
+    sidewall_pressure_share: float = 1.0
+    imbalance: float = 0.0
+    imbalance_angle: float = 0.0
     n_nodes: int = 360
     n_modes: int = 30
     name: str = "custom"

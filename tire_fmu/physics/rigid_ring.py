@@ -40,11 +40,12 @@ N_STATES = 9
 
 #: Entries of the parameter vector of the kernels (:meth:`RigidRing.parameter_vector`): belt mass [kg], sidewall
 #: stiffness and damping (x, z, rotation), belt and rim inertia [kg.m^2], R_e [m], gravity [m/s^2], airborne
-#: decay time [s], k_tx [N/m^2], C_rr [-], mu [-], and the combined-slip factor [-] of the longitudinal slip force
-#: (issue 22: F_x / F_x^pure of the out-of-plane brush, lagged one communication step; exactly 1 in plane).
+#: decay time [s], k_tx [N/m^2], C_rr [-], mu [-], the combined-slip factor [-] of the longitudinal slip force
+#: (issue 22: F_x / F_x^pure of the out-of-plane brush, lagged one communication step; exactly 1 in plane), and
+#: (issue 24) the contact's vertical damping c_cz [N.s/m], the belt's static imbalance m e [kg.m] and its angle [rad].
 (P_MB, P_KBX, P_CBX, P_KBZ, P_CBZ, P_KBT, P_CBT, P_IBY, P_IAY, P_RE, P_G, P_TAIR, P_KTX, P_CRR,
- P_MU, P_FXS) = range(16)
-N_PARAMS = 16
+ P_MU, P_FXS, P_CCZ, P_IMB, P_IMBA) = range(19)
+N_PARAMS = 19
 
 #: Entries of the contact vector of the kernels (the fields of :class:`ContactForces`, n as a float).
 C_FZ, C_FXN, C_MY, C_LEN, C_K, C_N = range(6)
@@ -159,10 +160,11 @@ class RigidRing:
         pv[[P_RE, P_G, P_TAIR, P_KTX, P_CRR, P_MU]] = (self.R_e, self.gravity, self.airborne_time, self.k_tx,
                                                        self.C_rr, p.mu)
         pv[P_FXS] = 1.0                              # no out-of-plane slip: the pure longitudinal brush
+        pv[[P_CCZ, P_IMB, P_IMBA]] = (p.c_cz, p.imbalance, p.imbalance_angle)     # issue 24 (0: the former model)
         return pv
 
     def rhs_and_jacobian(self, y: np.ndarray, vxa: float, vza: float, V: float, T: float,
-                         c: ContactForces) -> tuple[np.ndarray, np.ndarray]:
+                         c: ContactForces, vroad: float = 0.0, psi: float | None = None) -> tuple[np.ndarray, np.ndarray]:
         """f(y) = dy/dt and its Jacobian df/dy for the contact c at the current belt position (:func:`ring_rhs_kernel`).
 
         Args:
@@ -171,14 +173,21 @@ class RigidRing:
             V: speed over the road surface [m/s].
             T: drive torque on the rim [N.m].
             c: contact forces on the belt.
+            vroad: vertical velocity of the road under the tire [m/s] (the contact damper's reference).
+            psi: rim rotation angle [rad] that places the imbalance; None: without the imbalance's forcing (the
+                linearised modes of the unforced tire).
 
         Returns:
             (f, J), shapes (9,) and (9, 9).
         """
         f = np.empty(N_STATES)
         J = np.empty((N_STATES, N_STATES))
-        ring_rhs_kernel(np.ascontiguousarray(y, dtype=float), float(vxa), float(vza), float(V), float(T),
-                        contact_vector(c), self.pv, f, J)
+        pv = self.pv
+        if psi is None and pv[P_IMB] != 0.0:
+            pv = pv.copy()
+            pv[P_IMB] = 0.0
+        ring_rhs_kernel(np.ascontiguousarray(y, dtype=float), float(vxa), float(vza), float(vroad),
+                        0.0 if psi is None else float(psi), float(V), float(T), contact_vector(c), pv, f, J)
         return f, J
 
     def project_state(self, y: np.ndarray, c: ContactForces) -> np.ndarray:
@@ -389,12 +398,14 @@ def _jacobian_base(pv, J):
 
 
 @kernel
-def ring_rhs_kernel(y, vxa, vza, V, T, c, pv, f, J):
+def ring_rhs_kernel(y, vxa, vza, vroad, psi, V, T, c, pv, f, J):
     """f(y) = dy/dt and df/dy of Eqs. (3.110)-(3.114) with the longitudinal terms (compiled, GIL released).
 
     Args:
         y: state (see module docstring), shape (9,).
-        vxa, vza: axle velocity [m/s]; V: speed over the road surface [m/s]; T: drive torque on the rim [N.m].
+        vxa, vza: axle velocity [m/s]; vroad: vertical velocity of the road under the tire [m/s] (the contact
+            damper's reference, :func:`contact_damping_kernel`); psi: rim rotation angle [rad] (places the belt's
+            imbalance, :func:`imbalance_kernel`); V: speed over the road surface [m/s]; T: drive torque on the rim [N.m].
         c: contact vector (:data:`C_FZ` ...), shape (6,); pv: parameter vector (:data:`P_MB` ...).
         f: output, shape (9,); J: output, shape (9, 9).
     """
@@ -465,6 +476,62 @@ def ring_rhs_kernel(y, vxa, vza, V, T, c, pv, f, J):
     if has_rr:
         J[5, 1] += rr_dFz * K / I_by
         J[5, 5] += rr_domega / I_by
+    if pv[P_CCZ] != 0.0 and n != 0.0:          # issue 24: none at c_cz = 0 (the former model, bit for bit)
+        contact_damping_kernel(pv[P_CCZ], Fz, K, vz, vroad, mb, f, J)
+    if pv[P_IMB] != 0.0:
+        imbalance_kernel(pv[P_IMB], psi + th + pv[P_IMBA], wb, mb, f, J)
+
+
+@kernel
+def contact_damping_kernel(c_cz, Fz, K, vz, vroad, mb, f, J):
+    """Add the contact's vertical damper to f[3] and J (issue 24, item 3): F_d = -c_cz (v_z - v_road).
+
+    The thesis's contact force (3.103) is elastic: the only damper in the vertical path is c_bz, in series with
+    the contact stiffness, which leaves 12-13 N.s/m of equivalent vertical damping at 2-10 Hz.  A damper in
+    parallel with the contact stiffness, on the deflection rate of the contact (the belt's vertical velocity
+    against the road's), is MF-Swift's residual vertical damping between the rigid ring and the road (Zegelaar,
+    PhD thesis, TU Delft 1998; Pacejka, Tire and Vehicle Dynamics, 3rd ed. 2012, Ch. 9: the residual stiffness and
+    damping of the contact in series with the ring) and MF 6.1's VERTICAL_DAMPING on the deflection rate; as there, the force is applied
+    in contact only and the total contact force is kept >= 0 (a tire does not pull the road: where the damper
+    would, it cancels the elastic force).
+
+    Args:
+        c_cz: damping [N.s/m]; Fz: elastic contact force [N]; K: its tangent dFz/dR_l [N/m] (< 0);
+        vz: belt vertical velocity [m/s]; vroad: road vertical velocity [m/s]; mb: belt mass [kg];
+        f, J: right-hand side (9,) and Jacobian (9, 9), updated.
+    """
+    Fd = -c_cz * (vz - vroad)
+    if Fz + Fd >= 0.0:
+        f[3] += Fd / mb
+        J[3, 3] -= c_cz / mb
+    else:
+        f[3] -= Fz / mb                        # lift-off: no contact force at all
+        J[3, 1] -= K / mb
+
+
+@kernel
+def imbalance_kernel(U, angle, wb, mb, f, J):
+    """Add the centrifugal force of the belt's static imbalance to f[2:4] and J (issue 24, item 5, HSU).
+
+    A point mass m at radius e on the belt, at the belt angle ``angle`` from the top turning about +y (forward
+    rolling moves the top forward: position e (sin, cos)(angle) in x, z), pulls the belt outward with
+    U omega_b^2 (sin, cos)(angle), U = m e [kg.m] (steady spin: the tangential term -U d(omega_b)/dt and the
+    point mass's own inertia and weight, ~1e-3 of the belt's, are left out).  Its force on the axle follows
+    through the sidewall, so a rig below the belt's modes measures U Omega^2 (Stutts et al. [46] of the thesis).
+
+    Args:
+        U: imbalance m e [kg.m]; angle: belt angle of the imbalance [rad] (rim angle + theta_r + its phase);
+        wb: belt spin [rad/s]; mb: belt mass [kg]; f, J: right-hand side (9,) and Jacobian (9, 9), updated.
+    """
+    s = math.sin(angle)
+    co = math.cos(angle)
+    w2 = wb * wb
+    f[2] += U * w2 * s / mb
+    f[3] += U * w2 * co / mb
+    J[2, 4] += U * w2 * co / mb              # d angle / d theta_r = 1
+    J[3, 4] -= U * w2 * s / mb
+    J[2, 5] += 2.0 * U * wb * s / mb
+    J[3, 5] += 2.0 * U * wb * co / mb
 
 
 @kernel

@@ -55,9 +55,11 @@ Y, Y_PREV = 5, 5 + N_STATES
 C, C_PREV = 5 + 2 * N_STATES, 5 + 2 * N_STATES + N_CONTACT
 _IN = C_PREV + N_CONTACT
 #: inputs held since IN_TIME (road height, axle x, axle z, speed, drive torque), their time, the axle velocity,
-#: the last output time, and 1 until the axle first moves (the belt then takes up the axle's velocity)
-IN_RH, IN_AX, IN_AZ, IN_V, IN_TQ, IN_TIME, AXLE_VX, AXLE_VZ, OUT_T, FIRST_MOTION = range(_IN, _IN + 10)
-N_STATE = _IN + 10
+#: the last output time, and 1 until the axle first moves (the belt then takes up the axle's velocity); the
+#: road's vertical velocity (uniform mode: the slope of the last two road_height samples, as the axle's; issue 24,
+#: the contact damper's reference)
+IN_RH, IN_AX, IN_AZ, IN_V, IN_TQ, IN_TIME, AXLE_VX, AXLE_VZ, OUT_T, FIRST_MOTION, ROAD_VZ = range(_IN, _IN + 11)
+N_STATE = _IN + 11
 
 # ---- the work vector w (one call) -----------------------------------------------------------------------------
 #: new inputs (road height, axle x, axle z, speed, torque) and the communication step [s], set by the caller
@@ -428,6 +430,7 @@ def _take_inputs(st, w, backup, pv):
         dti = t0 - st[IN_TIME]
         st[AXLE_VX] = (ax - st[IN_AX]) / dti
         st[AXLE_VZ] = (az - st[IN_AZ]) / dti
+        st[ROAD_VZ] = (rh - st[IN_RH]) / dti if pv[M_UNIFORM] != 0.0 else 0.0
         if st[FIRST_MOTION] != 0.0:
             # the static state of initialise() assumed a steady axle: the belt moves with the axle at the
             # velocity the first two input samples show (no start-up kick when a master moves the axle,
@@ -525,7 +528,8 @@ def step_kernel(st, w, backup, pv, rd, tab, cx, out):
         if code != DONE:
             return code
         # one step of the linearly implicit midpoint rule
-        ring_rhs_kernel(y, st[AXLE_VX], st[AXLE_VZ], V, st[IN_TQ], c, pv, f, J)
+        # the rim angle at the interval's midpoint, as the contact's (_interval_contact): places the imbalance
+        ring_rhs_kernel(y, st[AXLE_VX], st[AXLE_VZ], st[ROAD_VZ], st[PSI] + 0.5 * h * y[6], V, st[IN_TQ], c, pv, f, J)
         if midpoint_kernel(y, f, J, h, y_new) != 0:
             return SINGULAR
         if c[C_N] == 0.0:

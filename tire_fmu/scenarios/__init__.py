@@ -65,6 +65,8 @@ RUNNERS = {
     "lateral_relaxation": "tire_fmu.scenarios.lateral_relaxation:run",
     "lateral_stiffness": "tire_fmu.scenarios.lateral_stiffness:run",
     "combined_slip": "tire_fmu.scenarios.combined_slip:run",
+    "pressure_sweep": "tire_fmu.scenarios.pressure_sweep:run",
+    "hsu": "tire_fmu.scenarios.hsu:run",
 }
 
 REPO_SCENARIOS = Path(__file__).resolve().parents[2] / "scenarios"

@@ -163,6 +163,30 @@ def transfer_function(u: np.ndarray, dF: np.ndarray, dt: float, exc_type: str, f
             "coherence": np.interp(freqs, f, coh)}
 
 
+#: the band [Hz] of the equivalent vertical damping (issue 24: the field quotes it at 2-10 Hz, below the belt's modes)
+DAMPING_BAND_HZ = (2.0, 10.0)
+
+
+def equivalent_damping(freqs: np.ndarray, H: np.ndarray) -> dict:
+    """The equivalent viscous vertical damping c_eq(f) = Im H / (2 pi f) [N.s/m] and its median over 2-10 Hz.
+
+    A tire seen from the axle as a spring k and a damper c has H = k + i omega c; the tire's c_eq is the field's
+    "vertical damping" (MF 6.1's VERTICAL_DAMPING, 50 N.s/m in its example set; TNO's 205/60R15, 500).
+
+    Args:
+        freqs: frequencies [Hz], shape (n,); H: transfer function [N/m], shape (n,).
+
+    Returns:
+        ``equivalent_damping_Ns_per_m`` (median over the band, nan if the grid has no point there),
+        ``equivalent_damping_band_Hz`` and ``equivalent_damping_by_frequency_Ns_per_m`` (on the grid).
+    """
+    c_eq = H.imag / (2.0 * np.pi * freqs)
+    band = (freqs >= DAMPING_BAND_HZ[0]) & (freqs <= DAMPING_BAND_HZ[1])
+    return {"equivalent_damping_Ns_per_m": float(np.median(c_eq[band])) if band.any() else float("nan"),
+            "equivalent_damping_band_Hz": list(DAMPING_BAND_HZ),
+            "equivalent_damping_by_frequency_Ns_per_m": c_eq.tolist()}
+
+
 def run(spec: dict, out_dir: Path, name: str, backend: str = "fmu") -> dict:
     """Run the excitation and estimate H(f); writes ``<name>.csv`` (H on the grid), ``<name>_trace.csv``, ``.png``.
 
@@ -228,6 +252,7 @@ def run(spec: dict, out_dir: Path, name: str, backend: str = "fmu") -> dict:
         "peak_magnitude_N_per_mm": float(mag[i_pk]),
         "static_stiffness_N_per_mm": k_static / 1e3,
         "low_frequency_magnitude_N_per_mm": float(mag[0]),
+        **equivalent_damping(freqs, H * 1e3),
         "files": files_written(csv_path, png_path, trace_csv=trace_path),
     }
     _plot(png_path, summary)
@@ -245,6 +270,7 @@ def summary_lines(s: dict) -> list[str]:
             ("anti-resonance (minimum below the peak)", s["antiresonance_freq_Hz"], "Hz"),
             (f"|Fz / z| at {fmt(f[0])} Hz", s["low_frequency_magnitude_N_per_mm"], "N/mm"),
             ("static tangent stiffness", s["static_stiffness_N_per_mm"], "N/mm"),
+            ("equivalent vertical damping, median over 2-10 Hz", s["equivalent_damping_Ns_per_m"], "N.s/m"),
             ("frequency grid", f"{fmt(f[0])} .. {fmt(f[-1])} Hz, {len(f)} points", "")]
     return [head] + table_lines(("quantity", "value", "unit"), [(a, fmt(b), c) for a, b, c in rows])
 
