@@ -37,8 +37,10 @@ def test_free_rim_matrix_couples_the_rim_translation(params):
 def test_vertical_free_decay_is_the_sidewall_damping(params):
     """The vertical damping seen in a decay rate, against a closed form that does not pass through the kernels'
     parameter vector.  At standstill the belt's vertical motion with the axle held is one oscillator,
-    m_b dz'' = -c_bz dz' - (k_bz - K) dz (Eq. 3.111, K = dFz/dR_l of the contact), whose envelope decays at
-    sigma = c_bz / (2 m_b) = 31.74 s^-1 (identified set) whatever the contact stiffness.
+    m_b dz'' = -(c_bz + c_cz) dz' - (k_bz - K) dz (Eq. 3.111, K = dFz/dR_l of the contact; c_cz the contact's damper,
+    issue 24, in parallel with K: both dampers see the belt's velocity when axle and road are still), whose envelope
+    decays at sigma = (c_bz + c_cz) / (2 m_b) = 42.61 s^-1 (identified set; 31.74 s^-1 with c_bz alone, c_cz = 0)
+    whatever the contact stiffness.
 
     1. The linearised vertical mode (tire_fmu/models/modes.py) has exactly that decay rate (rel. 1e-9: an
        eigenvalue of the 9x9 Jacobian, round-off only).
@@ -55,7 +57,7 @@ def test_vertical_free_decay_is_the_sidewall_damping(params):
 
     m = CoupledTireModel(params)
     z = m.axle_height_for_load(3000.0, 0.0)
-    sigma = params.c_bz / (2 * params.m_b)
+    sigma = (params.c_bz + params.c_cz) / (2 * params.m_b)
     vertical = next(x for x in m.linearised_modes(z, 0.0) if x["dominant"] == "vertical")
     assert vertical["damping_ratio"] * 2 * math.pi * vertical["frequency_Hz"] == pytest.approx(sigma, rel=1e-9)
 

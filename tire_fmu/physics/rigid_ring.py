@@ -403,9 +403,8 @@ def ring_rhs_kernel(y, vxa, vza, vroad, psi, V, T, c, pv, f, J):
 
     Args:
         y: state (see module docstring), shape (9,).
-        vxa, vza: axle velocity [m/s]; vroad: vertical velocity of the road under the tire [m/s] (the contact
-            damper's reference, :func:`contact_damping_kernel`); psi: rim rotation angle [rad] (places the belt's
-            imbalance, :func:`imbalance_kernel`); V: speed over the road surface [m/s]; T: drive torque on the rim [N.m].
+        vxa, vza, vroad: axle and road vertical velocity [m/s] (:func:`contact_damping_kernel`); psi: rim angle [rad]
+            (:func:`imbalance_kernel`); V: speed over the road surface [m/s]; T: drive torque on the rim [N.m].
         c: contact vector (:data:`C_FZ` ...), shape (6,); pv: parameter vector (:data:`P_MB` ...).
         f: output, shape (9,); J: output, shape (9, 9).
     """
@@ -426,11 +425,9 @@ def ring_rhs_kernel(y, vxa, vza, vroad, psi, V, T, c, pv, f, J):
     f[2] = (-k_bx * dx - c_bx * (vx - vxa - wa * dz) + Fx_c) / mb
     f[3] = (-k_bz * dz - c_bz * (vz - vza + wa * dx) + Fz - mb * pv[P_G]) / mb
     f[4] = wb - wa
-    # Eq. (3.112): the thesis's + F_cx R_e is in its frame (z down); in the package frame a forward force
-    # at the contact, below the centre, turns the belt about -y
+    # Eq. (3.112): the thesis's + F_cx R_e is in its frame (z down); here a forward force below the centre turns -y
     f[5] = (-k_bt * th - c_bt * (wb - wa) + My - R_e * Fx_c) / I_by
-    # the hysteresis rolling resistance (modelling choice 7); none at C_rr = 0 (the thesis's model, bit for
-    # bit) or airborne
+    # the hysteresis rolling resistance (modelling choice 7); none at C_rr = 0 (the thesis's model) or airborne
     has_rr = C_rr != 0.0 and n != 0.0
     rr_M = rr_dFz = rr_domega = 0.0
     if has_rr:
@@ -476,7 +473,7 @@ def ring_rhs_kernel(y, vxa, vza, vroad, psi, V, T, c, pv, f, J):
     if has_rr:
         J[5, 1] += rr_dFz * K / I_by
         J[5, 5] += rr_domega / I_by
-    if pv[P_CCZ] != 0.0 and n != 0.0:          # issue 24: none at c_cz = 0 (the former model, bit for bit)
+    if pv[P_CCZ] != 0.0 and n != 0.0:          # issue 24: none at c_cz = 0 or U = 0 (the former model, bit for bit)
         contact_damping_kernel(pv[P_CCZ], Fz, K, vz, vroad, mb, f, J)
     if pv[P_IMB] != 0.0:
         imbalance_kernel(pv[P_IMB], psi + th + pv[P_IMBA], wb, mb, f, J)
