@@ -66,3 +66,25 @@ def test_sampling_factor_limits():
     theta = 2 * np.pi * 100.0 * 1e-4
     assert np.angle(g[1]) == pytest.approx(theta, rel=2e-3)
     assert abs(g[1]) == pytest.approx(1.0 + 5.0 * theta ** 2 / 12.0, rel=1e-5)
+
+
+def test_equivalent_damping_in_the_field_range_and_the_two_mass_form(runs, params):
+    # issue 24: c_eq = Im H / omega at 2-10 Hz.  Field: MF 6.1's example VERTICAL_DAMPING 50 N.s/m, TNO's 205/60R15
+    # 500 N.s/m (range 50-600); the thesis's model (c_cz = 0) has 12.9 N.s/m.  Second route: the two-mass form with
+    # its dampers, the sidewall Z_s = k_bz + i w c_bz in series with the belt m_b on the contact Z_c = k_c + i w c_cz,
+    # H = Z_s (Z_c - m_b w^2) / (Z_s + Z_c - m_b w^2): measured within 1.5 % of the scenario at 2-10 Hz (the ring's
+    # rolling coupling and the flexible ring's own damping are not in it; measured -1.8 .. +0.1 %); tolerance 4 %
+    imp, fmu, _ = runs
+    assert fmu["equivalent_damping_Ns_per_m"] == imp["equivalent_damping_Ns_per_m"]
+    assert 50.0 <= imp["equivalent_damping_Ns_per_m"] <= 600.0
+    f = np.array(imp["frequency_Hz"])
+    c_eq = np.array(imp["equivalent_damping_by_frequency_Ns_per_m"])
+    band = (f >= 2.0) & (f <= 10.0)
+    assert imp["equivalent_damping_band_Hz"] == [2.0, 10.0]
+    assert imp["equivalent_damping_Ns_per_m"] == pytest.approx(float(np.median(c_eq[band])), rel=1e-12)
+    k_t = imp["static_stiffness_N_per_mm"] * 1e3
+    k_c = 1.0 / (1.0 / k_t - 1.0 / params.k_bz)
+    w = 2 * np.pi * f[band]
+    Zs, Zc = params.k_bz + 1j * w * params.c_bz, k_c + 1j * w * params.c_cz
+    H = Zs * (Zc - params.m_b * w ** 2) / (Zs + Zc - params.m_b * w ** 2)
+    assert c_eq[band] == pytest.approx(H.imag / w, rel=0.04)
