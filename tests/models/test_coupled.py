@@ -136,8 +136,9 @@ def test_two_peak_vertical_force_at_high_load(params):
 def test_spectral_peaks_at_the_damped_linearised_modes(set_name, request):
     # two routes to the cleat rig's frequencies (0.4 LI, 30 km/h, 2 m drum, axle held): the peaks of the
     # simulated Fz / Fx spectra and the damped frequencies of the rigid ring linearised about the static
-    # state.  Measured (Table 3.4 / GA / cleat-peak set): Fz peak 71.47 / 60.97 / 91.98 Hz against the
-    # vertical mode's 72.32 / 62.68 / 92.97 Hz (-1.2 / -2.7 / -1.1 %), Fx peak 18.37 / 26.18 / 28.99 Hz
+    # state.  Measured (Table 3.4 / GA / cleat-peak set, with the contact damper c_cz of issue 24: 150 / 0 / 150
+    # N.s/m): Fz peak 70.86 / 60.97 / 91.61 Hz against the vertical mode's 72.18 / 62.68 / 92.86 Hz (-1.8 / -2.7 /
+    # -1.3 %; without the damper 71.47 / 60.97 / 91.98 Hz, -1.2 / -2.7 / -1.1 %), Fx peak 18.37 / 26.18 / 28.99 Hz
     # against the rotation mode's 18.35 / 26.08 / 28.90 Hz (+0.1 / +0.4 / +0.3 %); tolerances 3.5 % and 1 %
     params = request.getfixturevalue(set_name)
     m, z = cleat_model(params)

@@ -80,9 +80,10 @@ THESIS_FZ_PEAK_HZ, THESIS_FX_PEAK_HZ = 92.0, 29.0
 
 def test_cleat_scenario_json_shows_table_3_4_own_peaks_not_the_thesis_peaks(tmp_path):
     """The 0.4 LI / 30 km/h cleat scenario with Table 3.4 (its default set): its spectrum peaks are that rigid
-    ring's damped modes with the axle held, 71.47 / 18.37 Hz, not the thesis's measured 92 / 29 Hz (-22 % and
-    -37 %; README, "Modes").  Tolerances against the modes as in tests/models/test_coupled.py (measured -1.2 %
-    and +0.1 %); the gap to the thesis is asserted to stay what README says, within 1 %."""
+    ring's damped modes with the axle held, 70.86 / 18.37 Hz (71.47 / 18.37 Hz without the contact damper of issue
+    24), not the thesis's measured 92 / 29 Hz (-23 % and -37 %; README, "Modes").  Tolerances against the modes as
+    in tests/models/test_coupled.py (measured -1.8 % and +0.1 %); the gap to the thesis is asserted to stay what
+    README says, within 1 %."""
     from tire_fmu.models.coupled import CoupledTireModel, ModelConfig
     from tire_fmu.parameters import load_parameter_set
 
@@ -108,7 +109,8 @@ def test_cleat_scenario_json_shows_table_3_4_own_peaks_not_the_thesis_peaks(tmp_
 def test_cleat_scenarios_with_the_cleat_peaks_set_show_the_thesis_peaks(tmp_path, name, fx_in_thesis):
     """The cleat scenarios choose their set with ``parameter_set``; with ``thesis_205_55R16_cleat_peaks`` (k_bx,
     k_bz identified from the thesis's 92 / 29 Hz at 0.4 LI / 30 km/h) the Fz peak is 92 Hz at every load and
-    speed of Sec. 3.4.3: measured -0.02 .. +0.64 %, tolerance 1 %.  The Fx peak (29 Hz in the thesis at 0.4 LI)
+    speed of Sec. 3.4.3: measured -0.42 .. +0.18 % (-0.02 .. +0.64 % without the contact damper of issue 24),
+    tolerance 1 %.  The Fx peak (29 Hz in the thesis at 0.4 LI)
     is 28.99 / 29.42 Hz at 30 / 60 km/h (-0.03 / +1.4 %, tolerance 2 %); at 90 km/h the largest Fx peak in
     10-60 Hz is another one (53.5 Hz), and at 0.8 / 1.2 LI it rises to 30.9 / 31.9 Hz (README, "Modes").
     README's table of these peaks is a regression pin (tests/regression_pins.py)."""
