@@ -60,10 +60,10 @@ VALUES = {'ring3d.frequencies_n0_5_at_rest_Hz': {'in_plane_1': [30.0847424196419
                                                       'cleat_0p4LI_90kmh': [92.1630859375, 53.5888671875],
                                                       'cleat_0p8LI_30kmh': [91.9189453125, 30.94482421875],
                                                       'cleat_1p2LI_30kmh': [91.97998046875, 31.92138671875]},
-          'lsu_uq.rfv_by_amplitude_law_N': {'uniform': {'RFV_N': 43.09532624106487, 'RFV1H_N': 37.09128360971216},
-                                            'inverse_order': {'RFV_N': 54.72293939910878, 'RFV1H_N': 37.09471020190838},
-                                            'inverse_order_squared': {'RFV_N': 66.28814837954587,
-                                                                      'RFV1H_N': 37.102177031753236}},
+          'lsu_uq.rfv_by_amplitude_law_N': {'uniform': {'RFV_N': 43.098631724938514, 'RFV1H_N': 37.09140819003887},
+                                            'inverse_order': {'RFV_N': 54.72309904383428, 'RFV1H_N': 37.09484428805548},
+                                            'inverse_order_squared': {'RFV_N': 66.28899997177587,
+                                                                      'RFV1H_N': 37.10235003232885}},
           'coupled.rolling_resistance_coefficient': {'flat_4kN': 0.010227624583887441,
                                                      'viscous_drum_0p8LI': 0.003080587709305711}}
 # END VALUES
