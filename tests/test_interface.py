@@ -8,7 +8,7 @@ from pathlib import Path
 
 from tire_fmu.interface import (APPENDED, CONFIG, INPUTS, LEGACY_INPUTS, LEGACY_OUTPUTS, OUTPUTS, all_variables,
                                 variables_markdown)
-from tire_fmu.parameters import PARAMETER_SPECS, load_parameter_set
+from tire_fmu.parameters import APPENDED_PARAMETERS, PARAMETER_SPECS, load_parameter_set
 
 REPO = Path(__file__).resolve().parents[1]
 
@@ -37,6 +37,8 @@ def test_variable_order_and_sets():
                    + [n for n in OUTPUTS if n not in LEGACY_OUTPUTS and n not in APPENDED])
     assert names[len(LEGACY_INPUTS):len(LEGACY_INPUTS) + len(LEGACY_OUTPUTS)] == list(LEGACY_OUTPUTS)
     assert names.index("error_message") == len(names) - len(new) - len(APPENDED) - 1
+    # issue 24's tire parameters are among them (after the contact point): no parameter before them moved
+    assert set(APPENDED_PARAMETERS) <= set(APPENDED) and set(APPENDED_PARAMETERS) <= set(PARAMETER_SPECS)
 
 
 def test_check_names_variable_value_and_range():

@@ -21,7 +21,7 @@ import math
 from dataclasses import dataclass
 from typing import Any, Mapping, Protocol
 
-from .parameters import BUILTIN_SETS, DEFAULT_SET, PARAMETER_SPECS, TireParameters
+from .parameters import APPENDED_PARAMETERS, BUILTIN_SETS, DEFAULT_SET, PARAMETER_SPECS, TireParameters
 
 #: Valid communication step sizes [s].
 MIN_STEP = 1e-6
@@ -255,7 +255,8 @@ CONFIG: dict[str, Variable] = {v.name: v for v in (
 #: they follow every other variable, each after the one before it, so that no value reference moves when one is
 #: added.  Append a new variable (input, output, configuration or tire parameter) here.
 APPENDED = ("spin_mode",                                               # issue 22, spin mode
-            "contact_point_x", "contact_point_y", "contact_point_z")   # issue 22, the contact point
+            "contact_point_x", "contact_point_y", "contact_point_z",   # issue 22, the contact point
+            *APPENDED_PARAMETERS)                                      # issue 24's tire parameters (parameters.sets)
 
 #: The configuration entries that configure the model itself (all of CONFIG but the parameter-set choice).
 MODEL_CONFIG_NAMES = tuple(name for name in CONFIG if name != "parameter_set")

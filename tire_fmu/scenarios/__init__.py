@@ -67,6 +67,8 @@ RUNNERS = {
     "combined_slip": "tire_fmu.scenarios.combined_slip:run",
     "vehicle": "tire_fmu.scenarios.vehicle:run",
     "ride": "tire_fmu.scenarios.ride:run",
+    "pressure_sweep": "tire_fmu.scenarios.pressure_sweep:run",
+    "hsu": "tire_fmu.scenarios.hsu:run",
 }
 
 REPO_SCENARIOS = Path(__file__).resolve().parents[2] / "scenarios"
