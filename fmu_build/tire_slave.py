@@ -18,7 +18,7 @@ from __future__ import annotations
 from typing import Any
 
 from fmu_build.fmu_state import SlaveStateCalls
-from tire_fmu.interface import ERROR, LOG_CATEGORY_OF_STATUS, OK, Variable, all_variables
+from tire_fmu.interface import ERROR, LOG_CATEGORY_OF_STATUS, OK, WARNING, Variable, all_variables
 from tire_fmu.models.instance import TireInstance
 from tire_fmu.parameters import DEFAULT_SET, load_parameter_set
 
@@ -74,6 +74,10 @@ class TireSlave(SlaveStateCalls):
         # names of the value-reference tuples of fmi2GetReal / fmi2SetReal calls (a master repeats the same ones)
         self._get_names: dict[tuple, tuple] = {}
         self._set_names: dict[tuple, tuple] = {}
+        #: every Real variable's value reference: the native layer keeps their values after each successful step
+        #: (:meth:`do_step_cached`) and serves fmi2GetReal from them without calling Python (issue 23)
+        self.cached_real_refs = tuple(self._get_real)
+        self._cached_names = tuple(self._get_real.values())
 
     # ---- messages ---------------------------------------------------------------------------------------------
     def _log(self, status: int, message: str) -> None:
@@ -181,6 +185,12 @@ class TireSlave(SlaveStateCalls):
 
     def do_step(self, current_time: float, step_size: float, no_set_prior: bool) -> int:
         return self.instance.do_step(current_time, step_size)
+
+    def do_step_cached(self, current_time: float, step_size: float, no_set_prior: bool) -> tuple[int, list]:
+        """:meth:`do_step`, and after a successful step the values of :attr:`cached_real_refs` (what
+        :meth:`get_real` of them would return until the next call into the slave): ``(status, values)``."""
+        status = self.instance.do_step(current_time, step_size)
+        return status, (self.instance.values_of(self._cached_names) if status <= WARNING else ())
 
     def terminate(self) -> int:
         self.instance.terminate()

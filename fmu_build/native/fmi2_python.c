@@ -36,6 +36,7 @@
 #include <math.h>
 #include <stdarg.h>
 #include <stdint.h>
+#include <time.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -68,6 +69,7 @@ typedef int PyGILState_STATE;
     X(void *, PyEval_SaveThread, (void))                                                 \
     X(PyGILState_STATE, PyGILState_Ensure, (void))                                       \
     X(void, PyGILState_Release, (PyGILState_STATE))                                      \
+    X(void *, PyGILState_GetThisThreadState, (void))                                     \
     X(void, Py_IncRef, (PyObject *))                                                     \
     X(void, Py_DecRef, (PyObject *))                                                     \
     X(PyObject *, PyUnicode_DecodeUTF8, (const char *, Py_ssize_t, const char *))        \
@@ -225,9 +227,19 @@ typedef struct {
     double last_successful_time;
     PyObject *slave, *messages;
     PyObject *set_real, *get_real, *do_step; /* bound methods of the hot path */
+    /* The values of the slave's Real variables after the last successful step (issue 23): the slave's
+     * do_step_cached returns them with the step's status, in the order of its cached_real_refs, and fmi2GetReal
+     * copies them from here without Python or the GIL while no other call into the slave has been made since. */
+    PyObject *do_step_cached;                /* bound method, or NULL: the slave offers no cache (then none) */
+    size_t n_slots;                          /* value references below n_slots have an entry in slot */
+    int *slot;                               /* value reference -> index into cache, -1: not cached */
+    double *cache;
+    size_t n_cache;
+    int cache_valid;
     PyObject *strings;                       /* keeps the strings of the last fmi2GetString alive */
     char last_error[1024];                   /* the last fmi2Error message before the error state, for refusals */
     int refusals;                            /* fmi2DoStep calls refused in the error state since it was entered */
+    struct Profile *profile;                 /* the hot path's call profile, NULL unless $TIRE_FMU_PROFILE */
 } Instance;
 
 #define STATE_MAGIC 0x54524653u /* "TRFS" */
@@ -302,6 +314,130 @@ static int allowed(Instance *in, const char *fn, unsigned mask) {
     if (!in) return fmi2Error;                                                      \
     if (!allowed(in, fn, mask)) return in->state == S_FATAL ? fmi2Fatal : fmi2Error;
 
+/* The GIL for one call (PyGILState_Ensure; PyGILState_Release gives it back).  On a thread that Python does not
+ * know -- a master's own worker thread: libcosim steps its slaves from a thread pool -- PyGILState_Ensure creates a
+ * thread state and PyGILState_Release destroys it again, at every call, and a call in a fresh thread state costs
+ * many times the same call in a lasting one (issue 23: measured with $TIRE_FMU_PROFILE, README "Performance").
+ * So such a thread gets one extra count that is never released: its thread state lives as long as the thread (a
+ * few kB per thread that ever called the FMU, freed by the interpreter when it is finalised). */
+static PyGILState_STATE gil_acquire(void) {
+    if (py.PyGILState_GetThisThreadState() != NULL) return py.PyGILState_Ensure();
+    PyGILState_STATE g = py.PyGILState_Ensure();
+    py.PyGILState_Ensure(); /* the lasting count */
+    return g;
+}
+
+/* ---- the hot path's call profile ($TIRE_FMU_PROFILE) ---------------------------------------------------------
+ * A measurement aid (issue 23: what a master's per-step calls cost): with $TIRE_FMU_PROFILE set to "1" (stderr) or
+ * to a file path (one JSON line appended per instance), every fmi2Set*, fmi2Get* and fmi2DoStep is timed -- the
+ * call's wall time, the part spent waiting for the GIL, the values it moved, whether it came from a thread with no
+ * Python thread state (a master's own worker thread) and from another thread than the call before -- and the sums
+ * are written at fmi2FreeInstance.  Only calls made in the stepping state count (in initialisation, a getter of an
+ * output computes the static equilibrium: not the hot path).  Unset, the cost is one test of a NULL pointer per call. */
+enum { P_SET_REAL, P_SET_OTHER, P_GET_REAL, P_GET_INTEGER, P_GET_BOOLEAN, P_GET_STRING, P_DO_STEP, P_KINDS };
+static const char *PROFILE_NAMES[P_KINDS] = {"fmi2SetReal", "fmi2SetOther", "fmi2GetReal", "fmi2GetInteger",
+                                             "fmi2GetBoolean", "fmi2GetString", "fmi2DoStep"};
+typedef struct { unsigned long long calls, values, wall_ns, cpu_ns, gil_ns, cached, foreign; } ProfileSlot;
+struct Profile {
+    ProfileSlot slot[P_KINDS];
+    unsigned long long thread_changes; /* calls made from another thread than the instance's previous call */
+    uintptr_t last_thread;
+};
+
+static uint64_t now_ns(void) {
+#ifdef _WIN32
+    LARGE_INTEGER f, c;
+    QueryPerformanceFrequency(&f);
+    QueryPerformanceCounter(&c);
+    return (uint64_t)((double)c.QuadPart * (1e9 / (double)f.QuadPart));
+#else
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (uint64_t)ts.tv_sec * 1000000000u + (uint64_t)ts.tv_nsec;
+#endif
+}
+
+/* CPU time of the calling thread [ns] (0 where not available). */
+static uint64_t thread_cpu_ns(void) {
+#ifdef _WIN32
+    FILETIME a, b, k, u;
+    if (!GetThreadTimes(GetCurrentThread(), &a, &b, &k, &u)) return 0;
+    return 100u * ((((uint64_t)k.dwHighDateTime << 32) | k.dwLowDateTime) +
+                   (((uint64_t)u.dwHighDateTime << 32) | u.dwLowDateTime));
+#else
+    struct timespec ts;
+    if (clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts) != 0) return 0;
+    return (uint64_t)ts.tv_sec * 1000000000u + (uint64_t)ts.tv_nsec;
+#endif
+}
+
+static uintptr_t this_thread(void) {
+#ifdef _WIN32
+    return (uintptr_t)GetCurrentThreadId();
+#else
+    return (uintptr_t)pthread_self();
+#endif
+}
+
+/* One timed call: started by prof_start, the GIL's arrival marked by prof_gil, closed by prof_end. */
+typedef struct { struct Profile *p; int kind; uint64_t t0, t_gil, cpu0; int foreign; } ProfileCall;
+
+static ProfileCall prof_start(Instance *in, int kind) {
+    ProfileCall c = {in->profile, kind, 0, 0, 0, 0};
+    if (!c.p) return c;
+    if (in->state != S_STEP_COMPLETE) { c.p = NULL; return c; } /* stepping only: initialisation is not the hot path */
+    uintptr_t me = this_thread();
+    if (c.p->last_thread && c.p->last_thread != me) c.p->thread_changes++;
+    c.p->last_thread = me;
+    c.foreign = g_py_ready && py.PyGILState_GetThisThreadState() == NULL;
+    c.cpu0 = thread_cpu_ns();
+    c.t0 = c.t_gil = now_ns();
+    return c;
+}
+
+static void prof_gil(ProfileCall *c) { if (c->p) c->t_gil = now_ns(); }
+
+static void prof_end(ProfileCall *c, size_t values, int cached) {
+    if (!c->p) return;
+    uint64_t t = now_ns();
+    ProfileSlot *s = &c->p->slot[c->kind];
+    s->calls++, s->values += values, s->wall_ns += t - c->t0, s->gil_ns += c->t_gil - c->t0;
+    s->cpu_ns += thread_cpu_ns() - c->cpu0;
+    s->cached += cached != 0, s->foreign += c->foreign != 0;
+}
+
+static struct Profile *profile_new(void) {
+    const char *env = getenv("TIRE_FMU_PROFILE");
+    if (!env || !*env || strcmp(env, "0") == 0) return NULL;
+    return calloc(1, sizeof(struct Profile));
+}
+
+/* Write the instance's profile (stderr for "1", else a JSON line appended to the file $TIRE_FMU_PROFILE). */
+static void profile_write(Instance *in) {
+    struct Profile *p = in->profile;
+    const char *env = getenv("TIRE_FMU_PROFILE");
+    if (!p || !env) return;
+    int to_stderr = strcmp(env, "1") == 0;
+    FILE *f = to_stderr ? stderr : fopen(env, "a");
+    if (!f) return;
+    fprintf(f, to_stderr ? TIRE_FMU_MODEL " FMU profile, instance '%s': thread changes %llu\n"
+                         : "{\"model\": \"" TIRE_FMU_MODEL "\", \"instance\": \"%s\", \"thread_changes\": %llu",
+            in->name, p->thread_changes);
+    for (int k = 0; k < P_KINDS; k++) {
+        ProfileSlot *s = &p->slot[k];
+        if (!s->calls) continue;
+        fprintf(f, to_stderr ? "  %-15s %9llu calls %9llu values %10.2f us/call (CPU %.2f us, GIL wait %.2f us) "
+                               "cached %llu, from threads without a Python thread state %llu\n"
+                             : ", \"%s\": {\"calls\": %llu, \"values\": %llu, \"us_per_call\": %.4f, \"cpu_us_per_call\": "
+                               "%.4f, \"gil_us_per_call\": %.4f, \"cached\": %llu, \"foreign\": %llu}",
+                PROFILE_NAMES[k], s->calls, s->values, 1e-3 * (double)s->wall_ns / (double)s->calls,
+                1e-3 * (double)s->cpu_ns / (double)s->calls, 1e-3 * (double)s->gil_ns / (double)s->calls, s->cached,
+                s->foreign);
+    }
+    if (!to_stderr) fprintf(f, "}\n");
+    if (to_stderr) fflush(f); else fclose(f);
+}
+
 /* ---- calling Python ---------------------------------------------------------------------------------------- */
 static void decref(PyObject *o) { if (o) py.Py_DecRef(o); }
 
@@ -360,6 +496,7 @@ static fmi2Status to_status(PyObject *o) {
 
 /* Call `method` (a bound method, borrowed; or a name) with a new-reference argument tuple (may be NULL). */
 static PyObject *call(Instance *in, PyObject *method, const char *name, PyObject *args) {
+    in->cache_valid = 0; /* any call into the slave may change its values */
     PyObject *m = method;
     if (!m) m = py.PyObject_GetAttrString(in->slave, name);
     PyObject *r = m ? py.PyObject_CallObject(m, args) : NULL;
@@ -390,7 +527,7 @@ static PyObject *vr_tuple(const fmi2ValueReference vr[], size_t nvr) {
 /* A life-cycle call returning a status: Error puts the instance in the error state, Fatal in fatal. */
 static fmi2Status lifecycle(Instance *in, const char *fn, PyObject *method, const char *name, PyObject *args,
                             State on_ok) {
-    PyGILState_STATE g = py.PyGILState_Ensure();
+    PyGILState_STATE g = gil_acquire();
     PyObject *r = call(in, method, name, args);
     fmi2Status s;
     if (!r) {
@@ -405,6 +542,64 @@ static fmi2Status lifecycle(Instance *in, const char *fn, PyObject *method, cons
     }
     py.PyGILState_Release(g);
     return s;
+}
+
+/* ---- the values kept after a step (Instance.cache) ------------------------------------------------------------ */
+/* Set up the cache if the slave offers one (GIL held): do_step_cached(t, h, no_set_prior) -> (status, values) and
+ * cached_real_refs, the value references of those values.  Without them (QuarterCar) every get goes to Python. */
+static void setup_cache(Instance *in) {
+    PyObject *m = py.PyObject_GetAttrString(in->slave, "do_step_cached");
+    PyObject *refs = m ? py.PyObject_GetAttrString(in->slave, "cached_real_refs") : NULL;
+    Py_ssize_t n = refs ? py.PySequence_Size(refs) : -1;
+    unsigned long max_vr = 0;
+    for (Py_ssize_t i = 0; i < n; i++) {
+        PyObject *o = py.PySequence_GetItem(refs, i);
+        long vr = o ? py.PyLong_AsLong(o) : -1;
+        decref(o);
+        if (vr < 0) { n = -1; break; }
+        if ((unsigned long)vr > max_vr) max_vr = (unsigned long)vr;
+    }
+    if (n > 0) {
+        in->slot = malloc((max_vr + 1) * sizeof(int));
+        in->cache = malloc((size_t)n * sizeof(double));
+    }
+    if (n > 0 && in->slot && in->cache) {
+        for (unsigned long vr = 0; vr <= max_vr; vr++) in->slot[vr] = -1;
+        for (Py_ssize_t i = 0; i < n; i++) {
+            PyObject *o = py.PySequence_GetItem(refs, i);
+            in->slot[py.PyLong_AsLong(o)] = (int)i;
+            decref(o);
+        }
+        in->n_slots = max_vr + 1, in->n_cache = (size_t)n;
+        in->do_step_cached = m;
+        m = NULL;
+    } else {
+        free(in->slot); free(in->cache);
+        in->slot = NULL, in->cache = NULL;
+    }
+    if (py.PyErr_Occurred()) py.PyErr_Clear(); /* no cache: the slave lacks it (not an error) */
+    decref(m); decref(refs);
+}
+
+/* Fill the cache from a step's values (GIL held); it stays invalid if they are not what cached_real_refs promised. */
+static void fill_cache(Instance *in, PyObject *values) {
+    if (!values || py.PySequence_Size(values) != (Py_ssize_t)in->n_cache) { py.PyErr_Clear(); return; }
+    for (size_t i = 0; i < in->n_cache; i++) {
+        PyObject *o = py.PySequence_GetItem(values, (Py_ssize_t)i);
+        in->cache[i] = o ? py.PyFloat_AsDouble(o) : NAN;
+        decref(o);
+    }
+    if (py.PyErr_Occurred()) { py.PyErr_Clear(); return; }
+    in->cache_valid = 1;
+}
+
+/* fmi2GetReal from the cache: 1 if every reference has a valid cached value (then copied), else 0. */
+static int get_cached(Instance *in, const fmi2ValueReference vr[], size_t nvr, fmi2Real value[]) {
+    if (!in->cache_valid) return 0;
+    for (size_t i = 0; i < nvr; i++)
+        if (vr[i] >= in->n_slots || in->slot[vr[i]] < 0) return 0;
+    for (size_t i = 0; i < nvr; i++) value[i] = in->cache[in->slot[vr[i]]];
+    return 1;
 }
 
 /* ---- bootstrap --------------------------------------------------------------------------------------------- */
@@ -480,6 +675,10 @@ const char *fmi2GetTypesPlatform(void) { return fmi2TypesPlatform; }
 const char *fmi2GetVersion(void) { return fmi2Version; }
 
 static void free_instance(Instance *in) {
+    profile_write(in);
+    free(in->profile);
+    free(in->slot);
+    free(in->cache);
     free(in->name);
     free(in);
 }
@@ -531,7 +730,7 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
         free(resources);
         return instantiate_failed(in);
     }
-    PyGILState_STATE g = py.PyGILState_Ensure();
+    PyGILState_STATE g = gil_acquire();
     char err[2048] = "";
     PyObject *slave = NULL;
     if (load_bootstrap(resources, err, sizeof err)) {
@@ -570,6 +769,7 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
             decref(slave);
             in->slave = NULL;
         } else {
+            setup_cache(in);
             drain(in);
         }
     }
@@ -580,6 +780,7 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
         return instantiate_failed(in);
     }
     in->state = S_INSTANTIATED;
+    in->profile = profile_new();
     return in;
 }
 
@@ -587,8 +788,9 @@ void fmi2FreeInstance(fmi2Component c) {
     Instance *in = (Instance *)c;
     if (!in) return;
     if (in->slave && g_py_ready) {
-        PyGILState_STATE g = py.PyGILState_Ensure();
+        PyGILState_STATE g = gil_acquire();
         decref(in->strings); decref(in->set_real); decref(in->get_real); decref(in->do_step);
+        decref(in->do_step_cached);
         decref(in->messages); decref(in->slave);
         py.PyGILState_Release(g);
     }
@@ -617,7 +819,7 @@ fmi2Status fmi2SetDebugLogging(fmi2Component c, fmi2Boolean loggingOn, size_t nC
 fmi2Status fmi2SetupExperiment(fmi2Component c, fmi2Boolean toleranceDefined, fmi2Real tolerance,
                                fmi2Real startTime, fmi2Boolean stopTimeDefined, fmi2Real stopTime) {
     GUARD("fmi2SetupExperiment", B(S_INSTANTIATED))
-    PyGILState_STATE g = py.PyGILState_Ensure();
+    PyGILState_STATE g = gil_acquire();
     PyObject *none_stop = NULL, *none_tol = NULL;
     if (!stopTimeDefined) { none_stop = py.PyDict_GetItemString(g_boot, "NONE"); py.Py_IncRef(none_stop); }
     if (!toleranceDefined) { none_tol = py.PyDict_GetItemString(g_boot, "NONE"); py.Py_IncRef(none_tol); }
@@ -674,16 +876,26 @@ fmi2Status fmi2DoStep(fmi2Component c, fmi2Real currentCommunicationPoint, fmi2R
         return fmi2Error;
     }
     if (!allowed(in, "fmi2DoStep", B(S_STEP_COMPLETE))) return in->state == S_FATAL ? fmi2Fatal : fmi2Error;
-    PyGILState_STATE g = py.PyGILState_Ensure();
+    ProfileCall pc = prof_start(in, P_DO_STEP);
+    PyGILState_STATE g = gil_acquire();
+    prof_gil(&pc);
     PyObject *args = tuple_of(3, py.PyFloat_FromDouble(currentCommunicationPoint),
                               py.PyFloat_FromDouble(communicationStepSize),
                               py.PyBool_FromLong(noSetFMUStatePriorToCurrentPoint == fmi2True));
-    PyObject *r = call(in, in->do_step, "do_step", args);
+    PyObject *r = call(in, in->do_step_cached ? in->do_step_cached : in->do_step, "do_step", args);
     fmi2Status s;
     if (!r) {
         s = escaped(in, "fmi2DoStep");
     } else {
-        s = to_status(r);
+        if (in->do_step_cached) { /* (status, values) */
+            PyObject *st = py.PySequence_GetItem(r, 0), *values = py.PySequence_GetItem(r, 1);
+            s = st ? to_status(st) : fmi2Error;
+            if (s <= fmi2Warning) fill_cache(in, values);
+            if (py.PyErr_Occurred()) py.PyErr_Clear();
+            decref(st); decref(values);
+        } else {
+            s = to_status(r);
+        }
         decref(r);
         drain(in);
         if (s <= fmi2Warning) {
@@ -698,6 +910,7 @@ fmi2Status fmi2DoStep(fmi2Component c, fmi2Real currentCommunicationPoint, fmi2R
         }
     }
     py.PyGILState_Release(g);
+    prof_end(&pc, 0, in->cache_valid);
     return s;
 }
 
@@ -747,7 +960,9 @@ static fmi2Status set_values(Instance *in, const char *fn, const char *method, V
                              const fmi2ValueReference vr[], size_t nvr, const void *values) {
     if (nvr == 0) return fmi2OK;
     if (!vr || !values) { logf_(in, fmi2Error, "%s: NULL array for %zu values", fn, nvr); return fmi2Error; }
-    PyGILState_STATE g = py.PyGILState_Ensure();
+    ProfileCall pc = prof_start(in, type == T_REAL ? P_SET_REAL : P_SET_OTHER);
+    PyGILState_STATE g = gil_acquire();
+    prof_gil(&pc);
     PyObject *vals = py.PyTuple_New((Py_ssize_t)nvr);
     for (size_t i = 0; vals && i < nvr; i++) {
         PyObject *o = NULL;
@@ -776,6 +991,7 @@ static fmi2Status set_values(Instance *in, const char *fn, const char *method, V
         /* fmi2Error here is a caller error (unknown reference, wrong type, an output): nothing was changed. */
     }
     py.PyGILState_Release(g);
+    prof_end(&pc, nvr, 0);
     return s;
 }
 
@@ -783,7 +999,14 @@ static fmi2Status get_values(Instance *in, const char *fn, const char *method, V
                              const fmi2ValueReference vr[], size_t nvr, void *values) {
     if (nvr == 0) return fmi2OK;
     if (!vr || !values) { logf_(in, fmi2Error, "%s: NULL array for %zu values", fn, nvr); return fmi2Error; }
-    PyGILState_STATE g = py.PyGILState_Ensure();
+    ProfileCall pc = prof_start(in, P_GET_REAL + (int)type);
+    if (type == T_REAL && get_cached(in, vr, nvr, (fmi2Real *)values)) {
+        prof_end(&pc, nvr, 1);
+        return fmi2OK;
+    }
+    PyGILState_STATE g = gil_acquire();
+    prof_gil(&pc);
+    int valid = in->cache_valid; /* a getter changes no value (the cache is valid only after a step) */
     PyObject *r = call(in, type == T_REAL ? in->get_real : NULL, method, tuple_of(1, vr_tuple(vr, nvr)));
     fmi2Status s;
     if (!r) {
@@ -819,7 +1042,9 @@ static fmi2Status get_values(Instance *in, const char *fn, const char *method, V
         drain(in);
         if (s == fmi2Fatal) in->state = S_FATAL;
     }
+    if (s <= fmi2Warning) in->cache_valid = valid;
     py.PyGILState_Release(g);
+    prof_end(&pc, nvr, 0);
     return s;
 }
 
@@ -888,7 +1113,7 @@ static int keep_snapshot(fmi2FMUstate *FMUstate, PyObject **snap, int update_in_
 fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate *FMUstate) {
     GUARD("fmi2GetFMUstate", ALL_BUT_FATAL)
     if (!FMUstate) { logf_(in, fmi2Error, "fmi2GetFMUstate: NULL pointer"); return fmi2Error; }
-    PyGILState_STATE g = py.PyGILState_Ensure();
+    PyGILState_STATE g = gil_acquire();
     PyObject *r = call(in, NULL, "get_fmu_state",
                        tuple_of(2, py.PyLong_FromLong((long)in->state), py.PyFloat_FromDouble(in->last_successful_time)));
     fmi2Status s;
@@ -911,7 +1136,7 @@ fmi2Status fmi2SetFMUstate(fmi2Component c, fmi2FMUstate FMUstate) {
     GUARD("fmi2SetFMUstate", ALL_BUT_FATAL)
     FmuState *fs = checked_state(in, "fmi2SetFMUstate", FMUstate);
     if (!fs) return fmi2Error;
-    PyGILState_STATE g = py.PyGILState_Ensure();
+    PyGILState_STATE g = gil_acquire();
     py.Py_IncRef(fs->snapshot);
     PyObject *r = call(in, NULL, "set_fmu_state", tuple_of(1, fs->snapshot));
     fmi2Status s;
@@ -941,7 +1166,7 @@ fmi2Status fmi2FreeFMUstate(fmi2Component c, fmi2FMUstate *FMUstate) {
     if (!FMUstate || !*FMUstate) return fmi2OK;
     FmuState *fs = checked_state(in, "fmi2FreeFMUstate", *FMUstate);
     if (!fs) return fmi2Error;
-    PyGILState_STATE g = py.PyGILState_Ensure();
+    PyGILState_STATE g = gil_acquire();
     decref(fs->snapshot);
     py.PyGILState_Release(g);
     fs->magic = 0;
@@ -968,7 +1193,7 @@ fmi2Status fmi2SerializedFMUstateSize(fmi2Component c, fmi2FMUstate FMUstate, si
     GUARD("fmi2SerializedFMUstateSize", ALL_BUT_FATAL)
     FmuState *fs = checked_state(in, "fmi2SerializedFMUstateSize", FMUstate);
     if (!fs || !size) return fmi2Error;
-    PyGILState_STATE g = py.PyGILState_Ensure();
+    PyGILState_STATE g = gil_acquire();
     fmi2Status s;
     PyObject *data = state_bytes(in, "fmi2SerializedFMUstateSize", fs, &s);
     char *buf;
@@ -984,7 +1209,7 @@ fmi2Status fmi2SerializeFMUstate(fmi2Component c, fmi2FMUstate FMUstate, fmi2Byt
     GUARD("fmi2SerializeFMUstate", ALL_BUT_FATAL)
     FmuState *fs = checked_state(in, "fmi2SerializeFMUstate", FMUstate);
     if (!fs || !serializedState) return fmi2Error;
-    PyGILState_STATE g = py.PyGILState_Ensure();
+    PyGILState_STATE g = gil_acquire();
     fmi2Status s;
     PyObject *data = state_bytes(in, "fmi2SerializeFMUstate", fs, &s);
     char *buf;
@@ -1012,7 +1237,7 @@ fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte serializedSta
         logf_(in, fmi2Error, "fmi2DeSerializeFMUstate: NULL pointer");
         return fmi2Error;
     }
-    PyGILState_STATE g = py.PyGILState_Ensure();
+    PyGILState_STATE g = gil_acquire();
     PyObject *data = py.PyBytes_FromStringAndSize(serializedState ? serializedState : "", (Py_ssize_t)size);
     PyObject *r = data ? call(in, NULL, "deserialize_fmu_state", tuple_of(1, data)) : NULL;
     fmi2Status s;

@@ -18,7 +18,8 @@ def add_subcommands(subparsers) -> None:
                    help="measure the 2100-run Monte Carlo LSU sweep on 2 workers instead of extrapolating it")
     b.add_argument("--only", metavar="NAMES",
                    help="comma-separated benchmarks to run (contact, cleat_python, cleat_fmu, rough_fmu, "
-                        "trivial_ratio, threads, first_instantiation, lsu, monte_carlo)")
+                        "slip_angle_fmu, trivial_ratio, threads, first_instantiation, lsu, monte_carlo, masters, "
+                        "vehicle_threads, vehicle_rtf)")
     b.add_argument("--json", action="store_true", help="print the figures as one JSON line instead of the table")
     b.add_argument("--profile", action="store_true", help="also print the top cProfile entries of the cleat run")
     b.set_defaults(func=cmd_bench)
@@ -26,6 +27,6 @@ def add_subcommands(subparsers) -> None:
 
 def cmd_bench(args) -> int:
     """Run the benchmarks of :mod:`tire_fmu.studies.bench` and print their figures; returns the exit code."""
-    from ..studies import bench
+    from ..studies import bench, bench_cosim  # noqa: F401 - bench_cosim adds issue 23's benchmarks to bench's
 
     return bench.main(args)

@@ -140,7 +140,7 @@ class TireInstance:
         self._spin = None       # the in-plane model that takes the spin_speed input (set_spin_speed), issue 22
         self._out_index: dict[str, int] = {}
         self._live = False
-        self._plans: dict[tuple, tuple | None] = {}
+        self._plans: dict[tuple, tuple] = {}
         self._layer_names: tuple = ()
         self._layer = False
         self._world = None
@@ -158,25 +158,28 @@ class TireInstance:
         return self.values[name]
 
     def values_of(self, names: tuple) -> list:
-        """[:meth:`get` of each name]: after a step, outputs straight from the model's output vector."""
+        """[:meth:`get` of each name]: after a step, outputs straight from the model's output vector (and, in a
+        list that mixes them with other variables, the others from the values, as :meth:`get` reads them then)."""
         if self._live:
-            plan = self._plans.get(names, False)
-            if plan is False:
+            plan = self._plans.get(names)
+            if plan is None:
                 plan = self._plan(names)
-            if plan is not None:
-                vec = self._out_vector.tolist()
-                return [vec[k] for k in plan]
+            vec = self._out_vector.tolist()
+            if plan[0]:
+                return [vec[k] for k in plan[1]]
+            values = self.values
+            return [vec[k] if k >= 0 else values[n] for n, k in zip(names, plan[1])]
         get = self.get
         return [get(name) for name in names]
 
-    def _plan(self, names: tuple) -> tuple | None:
-        """The output-vector indices of ``names`` (None unless all are outputs), remembered for the next call."""
+    def _plan(self, names: tuple) -> tuple:
+        """(all outputs, the output-vector index of each name or -1) of ``names``, remembered for the next call."""
         index = self._out_index
-        plan = tuple(index[n] for n in names) if all(n in index for n in names) else None
+        plan = tuple(index.get(n, -1) for n in names)
         if len(self._plans) >= _NAME_CACHE_MAX:
             self._plans.clear()
-        self._plans[names] = plan
-        return plan
+        self._plans[names] = (min(plan, default=0) >= 0, plan)
+        return self._plans[names]
 
     def set_many(self, names, values) -> int:
         """:meth:`set` for each (name, value); the worst status.  Inputs only: stored at once."""

@@ -380,7 +380,7 @@ def trivial_ratio_figures(args=None) -> list[Figure]:
             Figure("trivial pythonfmu step", 1e6 * t_triv, "us", section=sec)]
 
 
-def _seq_over_par(calls: list, repeat: int) -> float:
+def seq_over_par(calls: list, repeat: int) -> float:
     """Sequential over threaded wall time of the zero-argument ``calls`` (best of ``repeat`` interleaved pairs)."""
     t_seq = t_par = float("inf")
     for _ in range(repeat):
@@ -403,10 +403,10 @@ def _scaling(runners: list, inputs: dict, settings: dict, repeat: int) -> float:
     calls = [functools.partial(r.run, inputs, 1e-3, settings, OUTPUTS) for r in runners]
     for call in calls:
         call()                                                    # warm-up
-    return _seq_over_par(calls, repeat)
+    return seq_over_par(calls, repeat)
 
 
-def _ceiling(seconds: float = 0.3) -> tuple[float, float]:
+def control_scaling(seconds: float = 0.3) -> tuple[float, float]:
     """Threaded / sequential throughput of 2 threads of two trivial loops compiled with the GIL released: the
     scaling that the machine gives at that moment, against which the tire's ratios are to be read.
 
@@ -439,7 +439,7 @@ def _ceiling(seconds: float = 0.3) -> tuple[float, float]:
         t0 = time.perf_counter()
         loop(100_000)
         n = max(1, int(1e5 * seconds / max(time.perf_counter() - t0, 1e-9)))
-        out.append(_seq_over_par([functools.partial(loop, n)] * 2, 3))
+        out.append(seq_over_par([functools.partial(loop, n)] * 2, 3))
     return out[0], out[1]
 
 
@@ -454,7 +454,7 @@ def thread_figures(args=None) -> list[Figure]:
     fmu = ensure_fmu()
     sec = (f"rough road, 0.3 s per instance, threaded / sequential throughput, best of {repeat} interleaved pairs "
            f"({os.cpu_count()} cores; 1-min load average {os.getloadavg()[0]:.1f} before)")
-    latency, throughput = _ceiling()
+    latency, throughput = control_scaling()
     out = [Figure("control: a latency-bound GIL-free loop in 2 threads (what the machine gives now)", latency, "x",
                   section=sec),
            Figure("control: a throughput-bound GIL-free loop in 2 threads (2 on two free cores)", throughput, "x",
@@ -629,7 +629,8 @@ def cleat_figures(profile: bool = False) -> tuple[list[Figure], list[str]]:
     return figures, lines
 
 
-#: The benchmarks of ``tire-fmu bench``: name -> function(args) -> (figures, profile lines).
+#: The benchmarks of ``tire-fmu bench``: name -> function(args) -> (figures, profile lines).  Modules that build on
+#: this one add theirs when imported (:mod:`tire_fmu.studies.bench_cosim`: issue 23's, the CLI imports it).
 BENCHMARKS: dict[str, Callable] = {
     "contact": lambda args: (contact_figures(5 if getattr(args, "quick", False) else 20), []),
     "cleat_python": lambda args: cleat_figures(profile=getattr(args, "profile", False)),

@@ -1,0 +1,223 @@
+"""Benchmarks of four TireRing FMUs as a vehicle's tires (issue 23, item 4: speed), for ``tire-fmu bench``.
+
+The case: each tire on the rough road (:data:`~tire_fmu.studies.bench.ROUGH_ROAD`, 4 mm RMS), at 60 km/h
+(:data:`SPEED`) and the axle height of a 4000 N static load, 1 ms communication steps, inputs held (a vehicle
+body is not part of it: the figures are the tires' share of the vehicle's step).
+
+- :func:`master_figures`: one tire's step in libcosim (its last-value observer, which reads every variable after
+  each step, as an integrator's observer does) against ecospy, each master in a fresh process, interleaved; goal
+  <= 1.3 for the ratio.  The process's CPU time per step (all threads) is given beside the wall time, and the
+  verdict is on CPU time: on the shared 2-core machine the wall time of one process measures its neighbours too;
+- :func:`thread_figures`: four FMU instances (fmpy) stepped from four threads against one after the other, with
+  the GIL-free control loops of :func:`~tire_fmu.studies.bench.control_scaling` measured just before (what the
+  machine gives at that moment); goal >= 1.6;
+- :func:`rtf_figures`: the four tires in libcosim (one execution, its worker threads) and in four fmpy threads:
+  real-time factor (goal <= 0.5 for the whole vehicle, stretch 0.25) and the wall time per tire step.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import statistics
+import subprocess
+import sys
+import threading
+import time
+
+from .bench import BENCHMARKS, OUTPUTS, ROUGH_LOAD, ROUGH_ROAD, BareMaster, Figure, control_scaling
+
+#: the vehicle's speed of the benchmarks [m/s] (issue 23: the 4 mm random road at 60 km/h)
+SPEED = 60.0 / 3.6
+STEP = 1e-3                 # communication step [s]
+
+#: one master stepping ``n`` tires in a fresh process: prints one JSON line (wall and CPU time of the steps)
+MASTER_RUN = r"""
+import json, sys, time
+master, fmu, n, tires, road, speed, axle_z = sys.argv[1], sys.argv[2], int(sys.argv[3]), int(sys.argv[4]), \
+    sys.argv[5], float(sys.argv[6]), float(sys.argv[7])
+names = [f"tire{k}" for k in range(tires)]
+if master == "ecospy":
+    from ecospy import EcosSimulation, EcosSimulationStructure
+    with EcosSimulationStructure() as ss:
+        params = {}
+        for name in names:
+            ss.add_model(name, fmu)
+            params.update({f"{name}::road_profile": road, f"{name}::axle_z": axle_z, f"{name}::speed": speed})
+        ss.add_parameter_set("init", params)
+        with EcosSimulation(structure=ss, step_size=1e-3) as sim:
+            sim.init(parameter_set="init")
+            sim.step(50)
+            c0, t0 = time.process_time(), time.perf_counter()
+            sim.step(n)
+            wall, cpu = time.perf_counter() - t0, time.process_time() - c0
+            sim.terminate()
+else:
+    from fmpy import read_model_description
+    from libcosimpy.CosimExecution import CosimExecution
+    from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
+    from libcosimpy.CosimObserver import CosimObserver
+    from libcosimpy.CosimSlave import CosimLocalSlave
+    log_output_level(CosimLogLevel.WARNING)
+    vr = {v.name: v.valueReference for v in read_model_description(fmu).modelVariables}
+    ex = CosimExecution.from_step_size(step_size=1_000_000)
+    ex.add_observer(CosimObserver.create_last_value())
+    for name in names:
+        s = ex.add_local_slave(CosimLocalSlave(fmu_path=fmu, instance_name=name))
+        ex.string_initial_value(s, vr["road_profile"], road)
+        ex.real_initial_value(s, vr["axle_z"], axle_z)
+        ex.real_initial_value(s, vr["speed"], speed)
+    ex.step(50)
+    c0, t0 = time.process_time(), time.perf_counter()
+    ex.step(n)
+    wall, cpu = time.perf_counter() - t0, time.process_time() - c0
+print("RESULT " + json.dumps({"wall_us": 1e6 * wall / n, "cpu_us": 1e6 * cpu / n}), flush=True)
+"""
+
+
+def axle_height(road: str = ROUGH_ROAD, load: float = ROUGH_LOAD, speed: float = SPEED) -> float:
+    """The axle height [m] whose static equilibrium carries ``load`` [N] on ``road`` at ``speed`` [m/s]."""
+    from ..simulation.python_runner import PythonRunner
+
+    return PythonRunner().axle_height_for_load({"road_profile": road}, load, speed)
+
+
+def run_master(master: str, fmu, n: int, tires: int, axle_z: float, road: str = ROUGH_ROAD) -> dict:
+    """``{"wall_us", "cpu_us"}`` per communication step of ``tires`` tires in ``master`` ("ecospy" or "libcosim"),
+    n steps after 50 of warm-up, in a fresh process (:data:`MASTER_RUN`)."""
+    proc = subprocess.run([sys.executable, "-c", MASTER_RUN, master, str(fmu), str(n), str(tires), road, repr(SPEED),
+                           repr(axle_z)], capture_output=True, text=True, timeout=1800)
+    lines = [x for x in proc.stdout.splitlines() if x.startswith("RESULT ")]
+    if not lines:
+        raise RuntimeError(f"{master} run failed (exit {proc.returncode}): {proc.stderr[-2000:]}")
+    return json.loads(lines[-1][len("RESULT "):])
+
+
+def master_figures(args=None) -> list[Figure]:
+    """One tire's step in libcosim over ecospy (median of interleaved fresh-process pairs)."""
+    from ..simulation.fmu_cache import ensure_fmu
+
+    fmu, z = ensure_fmu(), axle_height()
+    quick = getattr(args, "quick", False)
+    n, repeat = (500, 2) if quick else (2000, 4)
+    runs = {"ecospy": [], "libcosim": []}
+    for _ in range(repeat):                                      # interleaved: both see the same load
+        for master in runs:
+            runs[master].append(run_master(master, fmu, n, 1, z))
+    med = {m: {k: statistics.median(r[k] for r in rs) for k in ("wall_us", "cpu_us")} for m, rs in runs.items()}
+    ratio = {k: statistics.median(c[k] / e[k] for c, e in zip(runs["libcosim"], runs["ecospy"]))
+             for k in ("wall_us", "cpu_us")}
+    sec = (f"one TireRing step, rough road (4 mm RMS) at 60 km/h, 4000 N, 1 ms: libcosim (last-value observer) vs "
+           f"ecospy, fresh processes, median of {repeat} interleaved pairs of {n} steps "
+           f"(1-min load average {os.getloadavg()[0]:.1f})")
+    return [Figure("ecospy: wall time per step", med["ecospy"]["wall_us"], "us", section=sec),
+            Figure("ecospy: CPU time per step (all threads)", med["ecospy"]["cpu_us"], "us", section=sec),
+            Figure("libcosim: wall time per step", med["libcosim"]["wall_us"], "us", section=sec),
+            Figure("libcosim: CPU time per step (all threads)", med["libcosim"]["cpu_us"], "us", section=sec),
+            Figure("libcosim / ecospy, wall time", ratio["wall_us"], "x", section=sec),
+            Figure("libcosim / ecospy, CPU time (the cost of a step)", ratio["cpu_us"], "x", 1.3, section=sec)]
+
+
+# ---- four tires in one process, fmpy --------------------------------------------------------------------------
+class Tire(BareMaster):
+    """One tire on the road of the benchmarks at the static load, ready to step (fmpy, a bare master loop)."""
+
+    def __init__(self, fmu, name: str, axle_z: float, road: str = ROUGH_ROAD):
+        super().__init__(fmu, name)
+        f = self.fmu
+        f.setupExperiment(startTime=0.0)
+        f.enterInitializationMode()
+        f.setString([self.vr["road_profile"]], [road])
+        f.setReal([self.vr["axle_z"], self.vr["speed"]], [axle_z, SPEED])
+        f.exitInitializationMode()
+        self.t = 0.0
+
+    def run(self, n: int) -> None:
+        """n steps from where the last ended (the inputs held: speed set, outputs read every step)."""
+        self.loop(n, STEP, {"speed": SPEED}, OUTPUTS, t0=self.t)
+        self.t += n * STEP
+
+
+def _threaded(tires: list[Tire], n: int) -> float:
+    """Wall time [s] of n steps of every tire, each in its own thread."""
+    threads = [threading.Thread(target=t.run, args=(n,)) for t in tires]
+    t0 = time.perf_counter()
+    for th in threads:
+        th.start()
+    for th in threads:
+        th.join()
+    return time.perf_counter() - t0
+
+
+def _sequential(tires: list[Tire], n: int) -> float:
+    t0 = time.perf_counter()
+    for t in tires:
+        t.run(n)
+    return time.perf_counter() - t0
+
+
+def four_tires(n: int, repeat: int) -> tuple[list[float], list[float]]:
+    """(sequential, threaded) wall times [s] of n steps of four tires, ``repeat`` interleaved pairs."""
+    from ..simulation.fmu_cache import ensure_fmu
+
+    fmu, z = ensure_fmu(), axle_height()
+    tires = [Tire(fmu, f"tire{k}", z) for k in range(4)]
+    try:
+        _sequential(tires, 20)                                    # warm-up
+        seq, par = [], []
+        for _ in range(repeat):
+            seq.append(_sequential(tires, n))
+            par.append(_threaded(tires, n))
+        return seq, par
+    finally:
+        for t in tires:
+            t.close()
+
+
+def thread_figures(args=None) -> list[Figure]:
+    """Four tires in four threads over one after the other (fmpy), with the GIL-free control beside."""
+    quick = getattr(args, "quick", False)
+    n, repeat = (150, 3) if quick else (400, 5)
+    sec = (f"four tires (fmpy instances), rough road at 60 km/h, {n} steps each: sequential / threaded wall time, "
+           f"median of {repeat} interleaved pairs ({os.cpu_count()} cores; 1-min load average "
+           f"{os.getloadavg()[0]:.1f} before)")
+    latency, throughput = control_scaling()
+    seq, par = four_tires(n, repeat)
+    ratio = statistics.median(s / p for s, p in zip(seq, par))
+    return [Figure("control: a latency-bound GIL-free loop in 2 threads (what the machine gives now)", latency, "x",
+                   section=sec),
+            Figure("control: a throughput-bound GIL-free loop in 2 threads (2 on two free cores)", throughput, "x",
+                   section=sec),
+            Figure("4 tires in 4 threads / one after the other", ratio, "x", 1.6, ">=", section=sec),
+            Figure("4 tires, threaded: wall time per tire step", 1e6 * statistics.median(par) / (4 * n), "us",
+                   section=sec),
+            Figure("4 tires, sequential: wall time per tire step", 1e6 * statistics.median(seq) / (4 * n), "us",
+                   section=sec)]
+
+
+def rtf_figures(args=None) -> list[Figure]:
+    """Real-time factor of the four tires (no body): libcosim (fresh process) and four fmpy threads."""
+    from ..simulation.fmu_cache import ensure_fmu
+
+    quick = getattr(args, "quick", False)
+    n, repeat = (300, 2) if quick else (1000, 3)
+    fmu, z = ensure_fmu(), axle_height()
+    cosim = [run_master("libcosim", fmu, n, 4, z) for _ in range(repeat)]
+    _seq, par = four_tires(n // 2, repeat)
+    wall = statistics.median(r["wall_us"] for r in cosim)
+    sec = (f"four tires, no body: rough road at 60 km/h, 1 ms steps (the vehicle's budget: real-time factor <= 0.5, "
+           f"stretch 0.25, for tires + body), median of {repeat} (1-min load average {os.getloadavg()[0]:.1f})")
+    return [Figure("libcosim, 4 tires: real-time factor", 1e-6 * wall / STEP, "-", 0.5, section=sec),
+            Figure("libcosim, 4 tires: CPU time per step (all threads)",
+                   statistics.median(r["cpu_us"] for r in cosim), "us", section=sec),
+            Figure("fmpy, 4 tires in 4 threads: real-time factor", statistics.median(par) / ((n // 2) * STEP), "-",
+                   0.5, section=sec),
+            Figure("budget per tire step at the goal (0.5 ms of wall time per 1 ms step, 4 tires, 2 cores)",
+                   0.5 * STEP / 4 * 2 * 1e6, "us", section=sec)]
+
+
+BENCHMARKS.update({
+    "masters": lambda args: (master_figures(args), []),
+    "vehicle_threads": lambda args: (thread_figures(args), []),
+    "vehicle_rtf": lambda args: (rtf_figures(args), []),
+})
