@@ -56,12 +56,11 @@ import numpy as np
 
 from ..numerics._jit import LAPACK_INT
 from .contact_kernel import (ACTIVE_SET_MAX_ITER, KEY_POS, N_KEY, N_RESULTS, N_STATE, OUT_B, OUT_FN, OUT_FT, OUT_PS,
-                             OUT_PT, OUT_U,
-                             RESULT_DETAIL, RESULT_FX, RESULT_FZ, RESULT_GAP, RESULT_ITERATIONS, RESULT_LENGTH,
-                             RESULT_MY, RESULT_NA, RESULT_STATUS, STATE_HAS_KEY, STATE_HAS_WARM, STATE_HAVE_LU,
-                             STATE_KEY_N, STATE_KEY_NB, STATE_WARM_NB, STATUS_CLEAR, STATUS_NEWTON_FAILED,
-                             STATUS_NOT_FINITE, STATUS_SETTLED, STATUS_SINGULAR, band_half_width, gather_set_block,
-                             solve_kernel)
+                             OUT_PT, OUT_U, RESULT_DETAIL, RESULT_FX, RESULT_FZ, RESULT_GAP, RESULT_ITERATIONS,
+                             RESULT_LENGTH, RESULT_MY, RESULT_NA, RESULT_RESTARTS, RESULT_STATUS, STATE_HAS_KEY,
+                             STATE_HAS_WARM, STATE_HAVE_LU, STATE_KEY_N, STATE_KEY_NB, STATE_WARM_NB, STATUS_CLEAR,
+                             STATUS_NEWTON_FAILED, STATUS_NOT_FINITE, STATUS_SETTLED, STATUS_SINGULAR,
+                             band_half_width, gather_set_block, solve_kernel)
 from .contact_newton import ComplianceBlocks, ContactError
 from .flexible_ring import RingCompliance
 from .tread import Tread, TreadGeometry
@@ -387,12 +386,13 @@ class ContactSolver:
         r = self._res
         if status == STATUS_NOT_FINITE:
             return "road height is not finite under the footprint"
+        cold = ", from the warm start and again from the undeformed ring" if r[RESULT_RESTARTS] else ""
         if status == STATUS_NEWTON_FAILED:
             return (f"contact Newton iteration did not converge in {int(r[RESULT_DETAIL])} steps "
-                    f"(R_l = {R_l:.6f} m, {int(r[RESULT_NA])} contact nodes)")
+                    f"(R_l = {R_l:.6f} m, {int(r[RESULT_NA])} contact nodes{cold})")
         if status == STATUS_SINGULAR:
-            return f"singular contact Jacobian (R_l = {R_l:.6f} m)"
-        return f"contact set did not settle in {ACTIVE_SET_MAX_ITER} iterations (R_l = {R_l:.6f} m)"
+            return f"singular contact Jacobian (R_l = {R_l:.6f} m{cold})"
+        return f"contact set did not settle in {ACTIVE_SET_MAX_ITER} iterations (R_l = {R_l:.6f} m{cold})"
 
     def _clear(self) -> ContactResult:
         """No contact: forget the warm displacements and return the empty result."""

@@ -39,8 +39,8 @@ _START_MARGIN = 3e-4
 STATUS_SETTLED, STATUS_CLEAR, STATUS_NEWTON_FAILED, STATUS_SINGULAR, STATUS_NOT_SETTLED, STATUS_NOT_FINITE = range(6)
 # entries of the kernel's result vector
 (RESULT_STATUS, RESULT_FZ, RESULT_FX, RESULT_MY, RESULT_LENGTH, RESULT_ITERATIONS, RESULT_GAP, RESULT_NA, RESULT_DETAIL,
- RESULT_SETS, RESULT_FACTORISATIONS) = range(11)
-N_RESULTS = 11
+ RESULT_SETS, RESULT_FACTORISATIONS, RESULT_RESTARTS) = range(12)
+N_RESULTS = 12
 # a contact set that keeps a prefix of the factorised set's nodes and adds at most this many more borders its
 # factors (border_factors) instead of a new factorisation: see _system
 BORDER_MAX_NODES = 3
@@ -551,6 +551,72 @@ def _results(R_e, phi_b, sp_b, active, gap, a, na, Fn, Ft, ce, se, ya, total_new
 
 
 @kernel
+def _forget_warm_state(st):
+    """Drop the warm start and the factorised set: the next solve starts as a first one (cold)."""
+    st[STATE_HAS_WARM] = 0
+    st[STATE_HAS_KEY] = 0
+    st[STATE_HAVE_LU] = 0
+    st[STATE_SET_MOVED] = 0
+
+
+@kernel
+def _attempt(R_e, consts, st, warm_y, key, key_d, T_gen, phi_b, cp_b, sp_b, x_B, z_B, h_t, lu_taa, lu_m, lu_piv,
+             last, res, out_a, out_node):
+    """The start (:func:`_start`, warm or cold by ``st``) and the active-set loop of :func:`solve_kernel` on the
+    band's geometry; the outcome in res (its counters of Newton iterations, sets and factorisations accumulate
+    over the attempts of one solve)."""
+    R = consts[0]
+    nb = len(phi_b)
+    y_band = np.zeros((nb, 3))
+    active = np.zeros(nb, dtype=np.bool_)
+    gap = np.empty(nb)
+    if not _start(R, cp_b, sp_b, x_B, z_B, h_t, st, warm_y, last, y_band, active, gap):
+        st[STATE_HAS_WARM] = 0
+        res[RESULT_STATUS] = STATUS_CLEAR
+        return
+
+    # ---- active-set loop: solve on contact sets until the set is stable ------------------------------
+    seen, counts, a, rows, order, orows, mark, new_active, Fn, Ft, ce, se, q = _loop_scratch(active)
+    total_newton, settled, na, ya = int(res[RESULT_ITERATIONS]), False, 0, np.empty((0, 3))
+    # a warm start after a moved set is first a trial (solved to _TRIAL_TOL; replaced by the set it proposes)
+    trial = st[STATE_HAS_WARM] != 0 and st[STATE_SET_MOVED] != 0
+    start_set = active.copy()
+    for outer in range(ACTIVE_SET_MAX_ITER):
+        tol = _TRIAL_TOL if trial else NEWTON_TOL
+        status, iterations, factorisations, na = _solve_set(consts, active, a, gap, st, key, key_d, T_gen, cp_b, sp_b,
+                                                            x_B, z_B, h_t, y_band, lu_taa, lu_m, lu_piv, order,
+                                                            orows, mark, tol)
+        total_newton += iterations
+        res[RESULT_SETS] += 1
+        res[RESULT_FACTORISATIONS] += factorisations
+        if status != CONVERGED:
+            res[RESULT_STATUS] = STATUS_NEWTON_FAILED if status == NOT_CONVERGED else STATUS_SINGULAR
+            res[RESULT_DETAIL] = iterations
+            res[RESULT_NA] = na
+            res[RESULT_ITERATIONS] = total_newton
+            return
+        ya = _set_pass(consts, a, na, cp_b, sp_b, x_B, z_B, h_t, T_gen, rows, y_band, q, Fn, Ft, ce, se, gap)
+        if trial:
+            _take_proposal(active, a[:na], Fn, gap, new_active, seen)
+            trial = False
+            continue
+        settled = _next_set(active, a[:na], Fn, gap, seen, counts, outer, new_active)
+        if settled:
+            break
+        if not new_active.any():
+            st[STATE_HAS_WARM] = 0                # the tire lifts off
+            res[RESULT_STATUS] = STATUS_CLEAR
+            return
+        active[:] = new_active
+    if not settled:
+        res[RESULT_STATUS] = STATUS_NOT_SETTLED
+        res[RESULT_ITERATIONS] = total_newton
+        return
+    _settle(st, nb, y_band, warm_y, last, active, start_set)
+    _results(R_e, phi_b, sp_b, active, gap, a, na, Fn, Ft, ce, se, ya, total_newton, res, out_a, out_node)
+
+
+@kernel
 def solve_kernel(R_l, m, z_band, phi, offset, T_gen, consts, geo, st, warm_y, key, key_d, lu_taa, lu_m, lu_piv,
                  res, out_a, out_node):
     """One contact solve on the band of 2m + 1 nodes centred on node 0 (compiled, GIL released).
@@ -570,11 +636,11 @@ def solve_kernel(R_l, m, z_band, phi, offset, T_gen, consts, geo, st, warm_y, ke
             blocks (9 per node), updated; lu_taa, lu_m, lu_piv: its T_aa and LU factors (column-major, flat),
             updated.
         res: results (status, Fz, Fx_nominal, My, contact length, Newton iterations, complementarity gap,
-            nodes in contact, failure detail, contact sets solved, Jacobian factorisations), written.
+            nodes in contact, failure detail, contact sets solved, Jacobian factorisations, cold restarts after a
+            failed warm start), written.
         out_a: band positions of the contact nodes, front to rear, written [:na].
         out_node: per contact node F_n, F_t, p_sigma, p_tau, u, v, beta, written [:na].
     """
-    R = consts[0]
     R_e, h0, N = geo[0], geo[1], int(geo[2])
     nb = 2 * m + 1
     res[:] = 0.0
@@ -583,49 +649,18 @@ def solve_kernel(R_l, m, z_band, phi, offset, T_gen, consts, geo, st, warm_y, ke
             res[RESULT_STATUS] = STATUS_NOT_FINITE
             return
     phi_b, cp_b, sp_b, x_B, z_B, h_t = _band_geometry(R_l, m, z_band, phi, offset, R_e, h0, N)
-    y_band = np.zeros((nb, 3))
-    active = np.zeros(nb, dtype=np.bool_)
-    gap = np.empty(nb)
     last = key[KEY_LAST * (len(key) // N_KEY):]
-    if not _start(R, cp_b, sp_b, x_B, z_B, h_t, st, warm_y, last, y_band, active, gap):
-        st[STATE_HAS_WARM] = 0
-        res[RESULT_STATUS] = STATUS_CLEAR
-        return
+    warm = st[STATE_HAS_WARM] != 0
+    _attempt(R_e, consts, st, warm_y, key, key_d, T_gen, phi_b, cp_b, sp_b, x_B, z_B, h_t, lu_taa, lu_m, lu_piv,
+             last, res, out_a, out_node)
+    status = res[RESULT_STATUS]
+    if warm and (status == STATUS_NEWTON_FAILED or status == STATUS_SINGULAR or status == STATUS_NOT_SETTLED):
+        # The warm start failed (issue 23's rough road: a warm state whose footprint nodes are in tension or in full
+        # slip under the moved road linearises to a Jacobian without tread shear stiffness, and Newton then cycles
+        # between the footprint sliding forwards and backwards).  Solve again from the undeformed ring, the start
+        # of a first solve (full adhesion at every node): a solve that converged before is untouched
+        _forget_warm_state(st)
+        res[RESULT_RESTARTS] += 1
+        _attempt(R_e, consts, st, warm_y, key, key_d, T_gen, phi_b, cp_b, sp_b, x_B, z_B, h_t, lu_taa, lu_m,
+                 lu_piv, last, res, out_a, out_node)
 
-    # ---- active-set loop: solve on contact sets until the set is stable ------------------------------
-    seen, counts, a, rows, order, orows, mark, new_active, Fn, Ft, ce, se, q = _loop_scratch(active)
-    total_newton, settled, na, ya = 0, False, 0, np.empty((0, 3))
-    # a warm start after a moved set is first a trial (solved to _TRIAL_TOL; replaced by the set it proposes)
-    trial = st[STATE_HAS_WARM] != 0 and st[STATE_SET_MOVED] != 0
-    start_set = active.copy()
-    for outer in range(ACTIVE_SET_MAX_ITER):
-        tol = _TRIAL_TOL if trial else NEWTON_TOL
-        status, iterations, factorisations, na = _solve_set(consts, active, a, gap, st, key, key_d, T_gen, cp_b, sp_b,
-                                                            x_B, z_B, h_t, y_band, lu_taa, lu_m, lu_piv, order,
-                                                            orows, mark, tol)
-        total_newton += iterations
-        res[RESULT_SETS] += 1
-        res[RESULT_FACTORISATIONS] += factorisations
-        if status != CONVERGED:
-            res[RESULT_STATUS] = STATUS_NEWTON_FAILED if status == NOT_CONVERGED else STATUS_SINGULAR
-            res[RESULT_DETAIL] = iterations
-            res[RESULT_NA] = na
-            return
-        ya = _set_pass(consts, a, na, cp_b, sp_b, x_B, z_B, h_t, T_gen, rows, y_band, q, Fn, Ft, ce, se, gap)
-        if trial:
-            _take_proposal(active, a[:na], Fn, gap, new_active, seen)
-            trial = False
-            continue
-        settled = _next_set(active, a[:na], Fn, gap, seen, counts, outer, new_active)
-        if settled:
-            break
-        if not new_active.any():
-            st[STATE_HAS_WARM] = 0                # the tire lifts off
-            res[RESULT_STATUS] = STATUS_CLEAR
-            return
-        active[:] = new_active
-    if not settled:
-        res[RESULT_STATUS] = STATUS_NOT_SETTLED
-        return
-    _settle(st, nb, y_band, warm_y, last, active, start_set)
-    _results(R_e, phi_b, sp_b, active, gap, a, na, Fn, Ft, ce, se, ya, total_newton, res, out_a, out_node)
