@@ -257,6 +257,12 @@ class ContactSolver:
         """Size the LU buffers for solves on ``band`` (what :meth:`solve_band` does before each solve)."""
         self._ensure_lu_capacity(9 * len(band.nodes) ** 2)
 
+    @property
+    def cold_restarts(self) -> int:
+        """1 when the last solve's warm start failed and it was solved again from the undeformed ring (issue 23's
+        rough road; see :func:`~.contact_kernel.solve_kernel`), else 0."""
+        return int(self._res[RESULT_RESTARTS])
+
     def failure_message(self, R_l: float, status: int) -> str:
         """The message of a solve at R_l [m] that ended with ``status`` (not settled, not clear)."""
         return self._failure(R_l, status)
