@@ -56,12 +56,11 @@ import numpy as np
 
 from ..numerics._jit import LAPACK_INT
 from .contact_kernel import (ACTIVE_SET_MAX_ITER, KEY_POS, N_KEY, N_RESULTS, N_STATE, OUT_B, OUT_FN, OUT_FT, OUT_PS,
-                             OUT_PT, OUT_U,
-                             RESULT_DETAIL, RESULT_FX, RESULT_FZ, RESULT_GAP, RESULT_ITERATIONS, RESULT_LENGTH,
-                             RESULT_MY, RESULT_NA, RESULT_STATUS, STATE_HAS_KEY, STATE_HAS_WARM, STATE_HAVE_LU,
-                             STATE_KEY_N, STATE_KEY_NB, STATE_WARM_NB, STATUS_CLEAR, STATUS_NEWTON_FAILED,
-                             STATUS_NOT_FINITE, STATUS_SETTLED, STATUS_SINGULAR, band_half_width, gather_set_block,
-                             solve_kernel)
+                             OUT_PT, OUT_U, RESULT_DETAIL, RESULT_FX, RESULT_FZ, RESULT_GAP, RESULT_ITERATIONS,
+                             RESULT_LENGTH, RESULT_MY, RESULT_NA, RESULT_RESTARTS, RESULT_STATUS, STATE_HAS_KEY,
+                             STATE_HAS_WARM, STATE_HAVE_LU, STATE_KEY_N, STATE_KEY_NB, STATE_WARM_NB, STATUS_CLEAR,
+                             STATUS_NEWTON_FAILED, STATUS_NOT_FINITE, STATUS_SETTLED, STATUS_SINGULAR,
+                             band_half_width, gather_set_block, solve_kernel)
 from .contact_newton import ComplianceBlocks, ContactError
 from .flexible_ring import RingCompliance
 from .tread import Tread, TreadGeometry
@@ -258,6 +257,12 @@ class ContactSolver:
         """Size the LU buffers for solves on ``band`` (what :meth:`solve_band` does before each solve)."""
         self._ensure_lu_capacity(9 * len(band.nodes) ** 2)
 
+    @property
+    def cold_restarts(self) -> int:
+        """1 when the last solve's warm start failed and it was solved again from the undeformed ring (issue 23's
+        rough road; see :func:`~.contact_kernel.solve_kernel`), else 0."""
+        return int(self._res[RESULT_RESTARTS])
+
     def failure_message(self, R_l: float, status: int) -> str:
         """The message of a solve at R_l [m] that ended with ``status`` (not settled, not clear)."""
         return self._failure(R_l, status)
@@ -387,12 +392,13 @@ class ContactSolver:
         r = self._res
         if status == STATUS_NOT_FINITE:
             return "road height is not finite under the footprint"
+        cold = ", from the warm start and again from the undeformed ring" if r[RESULT_RESTARTS] else ""
         if status == STATUS_NEWTON_FAILED:
             return (f"contact Newton iteration did not converge in {int(r[RESULT_DETAIL])} steps "
-                    f"(R_l = {R_l:.6f} m, {int(r[RESULT_NA])} contact nodes)")
+                    f"(R_l = {R_l:.6f} m, {int(r[RESULT_NA])} contact nodes{cold})")
         if status == STATUS_SINGULAR:
-            return f"singular contact Jacobian (R_l = {R_l:.6f} m)"
-        return f"contact set did not settle in {ACTIVE_SET_MAX_ITER} iterations (R_l = {R_l:.6f} m)"
+            return f"singular contact Jacobian (R_l = {R_l:.6f} m{cold})"
+        return f"contact set did not settle in {ACTIVE_SET_MAX_ITER} iterations (R_l = {R_l:.6f} m{cold})"
 
     def _clear(self) -> ContactResult:
         """No contact: forget the warm displacements and return the empty result."""
