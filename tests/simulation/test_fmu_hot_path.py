@@ -21,6 +21,8 @@ import textwrap
 import numpy as np
 import pytest
 
+from fmpy import read_model_description
+
 from tire_fmu.models.instance import TireInstance
 from tire_fmu.simulation.fmu_runner import FmuRunner
 
@@ -135,10 +137,11 @@ def test_profile_shows_reads_from_the_kept_values_and_lasting_thread_states(tire
     assert len(rows) == 1 and rows[0]["model"] == "TireRing"
     row = rows[0]
     assert row["fmi2DoStep"]["calls"] == n and row["fmi2DoStep"]["cached"] == n
-    # every read after a step (libcosim: all 56 Real variables at once) is served from the kept values; libcosim
+    # every read after a step (libcosim: every Real variable at once) is served from the kept values; libcosim
     # reads once more before the first step (after fmi2ExitInitializationMode: nothing kept yet, read from Python)
     assert row["fmi2GetReal"]["cached"] == n and row["fmi2GetReal"]["calls"] == n + (master == "libcosim")
-    assert row["fmi2GetReal"]["values"] == row["fmi2GetReal"]["calls"] * 56
+    n_real = sum(v.type == "Real" for v in read_model_description(str(tire_fmu_path)).modelVariables)
+    assert row["fmi2GetReal"]["values"] == row["fmi2GetReal"]["calls"] * n_real
     # libcosim's worker threads are not Python's: before the lasting thread state every one of these calls found
     # none (n of n); now only a thread's first call can (the first ones were made in initialisation)
     assert row["fmi2DoStep"]["foreign"] <= 2 and row.get("fmi2GetInteger", {"foreign": 0})["foreign"] <= 2
