@@ -5,9 +5,18 @@ import math
 import numpy as np
 import pytest
 
+from tire_fmu.physics.friction import friction_coefficient
 from tire_fmu.physics.rigid_ring import N_STATES, ContactForces, RigidRing, jacobian_base
 
 K = -2.0e5          # dFz/dR_l [N/m] of the model contact below
+
+
+@pytest.fixture
+def params(params):
+    """The set with a constant friction coefficient (the friction law's neutral values r_k = 1, c_Fz = 0): these
+    tests check the brush and sliding mechanics against closed forms in mu F_z; the law itself is tested in
+    tests/physics/test_friction.py and through the slip sweep."""
+    return params.replace(mu_kinetic_ratio=1.0, mu_load_slope=0.0)
 
 
 def contact_of(dz, n=20):
@@ -134,7 +143,10 @@ def test_slip_relaxation_length_and_small_slip_stiffness(params):
     F_ss = C_x * kappa
     assert sol.sol(t_sigma)[0] / F_ss == pytest.approx(1 - math.exp(-1), rel=1e-6)   # 63 % after sigma_t
     assert sol.y[0, -1] == pytest.approx(F_ss * (1 - math.exp(-10)), rel=1e-6)
-    z = F_ss / (3 * params.mu * c.Fz)
+    # the friction limit of the law (tire_fmu.physics.friction) at this load, static (tread_force's v_s = 0)
+    mu = friction_coefficient(params.mu, params.mu_kinetic_ratio, params.mu_decay_speed, params.mu_load_slope,
+                              params.F_z0, c.Fz, 0.0).mu
+    z = F_ss / (3 * mu * c.Fz)
     F = ring.tread_force(0.0, F_ss, c).Fx
     assert F == pytest.approx(F_ss * (1 - z + z * z / 3), rel=1e-12) and abs(F / F_ss - 1) <= z
 

@@ -39,11 +39,14 @@ Modelling choices the thesis leaves open (documented here and in README):
    axle-to-road stiffness of the whole model is then exactly that of the identified flexible ring
    (Table 3.2), while the belt mass m_b rides on k_bz dynamically.  Requires k_bz > pi R (k_u + k_v)
    (:func:`tire_fmu.parameters.check_coupling`, part of the parameter validation).
-3. *Effective rolling radius.*  R_e = R (ring mean radius): the inextensible belt keeps its arc length,
-   so the footprint node at phi lies at x = R phi and the free-rolling tread is shear-free in the flat
-   part of the footprint.  The longitudinal slip velocity of the contact is
-   V_sx = speed + (dx/dt of the belt relative to the axle) - R_e omega_b; free rolling (no torque) settles
-   omega_b where the tread shear force balances the rolling moment M_y / R_e.
+3. *Effective rolling radius.*  Two radii.  The contact solve places the road point of the node at phi at
+   x_B = R phi (Eq. 3.94 with R_e = R, the ring mean radius: the inextensible belt keeps its arc length), and the
+   tread force acts on the belt with the lever R (Eq. 3.112); Table 3.2 was identified with these.  The brush
+   slip uses the effective rolling radius of the footprint's belt kinematics, R_e(F_z)
+   (:mod:`.rolling_radius`, issue 24: the spin at zero F_x of the free-rolling ring / speed, fitted in MF 6.1's
+   form): V_sx = speed + (dx/dt of the belt relative to the axle) - R_e(F_z) omega_b, at the contact's current
+   load; free rolling (no torque) settles omega_b where the tread shear force balances the rolling moment
+   M_y / R.
 4. *Longitudinal force.*  F_x = F_cx + F_slip.  F_cx lags the flexible ring's nominal F_cxn with the
    relaxation length sigma_t = a (half the contact length), Eq. (3.105)-(3.108).  F_slip is the tread shear
    of longitudinal slip in the same brush/relaxation form: the state F_s obeys
@@ -103,6 +106,7 @@ from .integrator import GridState, MidpointIntegrator
 from .modes import free_rim_matrix, modes_of
 from ..roads.profiles import cross_slope_at, varies_across
 from .road_contact import PreviewRoad, RoadContact
+from .rolling_radius import rolling_radius_law
 
 _INPUT_NAMES = ("road_height", "axle_x", "axle_z", "speed", "drive_torque")
 _M = MAX_ABS_INPUT
@@ -159,7 +163,9 @@ class CoupledTireModel:
         self.dk1 = n1_stiffness_increment(params)
         self.h = float(self.config.internal_step)
         self.road_contact = RoadContact(params, self.config, runout, self.R_e, self.dk1)
-        self.ring = RigidRing(params, self.R_e, self.config.gravity, self.h)
+        #: the effective rolling radius law R_e(F_z) of the brush slip (modelling choice 3, :mod:`.rolling_radius`)
+        self.rolling_radius = rolling_radius_law(params)
+        self.ring = RigidRing(params, self.R_e, self.config.gravity, self.h, rolling_radius=self.rolling_radius)
         self.integrator = MidpointIntegrator(self.h, project=self.ring.project_state)
         # the compiled step's vectors (tire_fmu.physics.ring_step): parameters and model constants, state,
         # its copy at the start of a step, work (inputs, requests, outputs) and the last finite outputs

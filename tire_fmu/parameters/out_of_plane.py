@@ -146,6 +146,9 @@ class OutOfPlaneParameters:
     w_tread: float
     mu: float
     eps_gamma: float = 0.0
+    #: the friction law of the slip forces beyond mu (tire_fmu.physics.friction): kinetic ratio [-], decay speed
+    #: [m/s], load slope [-], nominal load [N]; the default is a constant mu
+    friction_law: tuple = (1.0, 1.0, 0.0, 4000.0)
     name: str = "custom"
     sources: Mapping[str, str] = dataclasses.field(default_factory=dict, compare=False, repr=False)
 
@@ -227,4 +230,5 @@ def derive_out_of_plane(ring3d: Ring3DParameters | str | None = None, tire: Tire
         R=R, R_0=tp.R + tp.h0, m_b=tp.m_b, I_bx=I_d, I_bz=I_d, I_by=tp.I_by,
         K_y=2.0 * math.pi * R * q["k_w"], C_y=2.0 * math.pi * R * q["c_w"],
         K_psi=K_rot, C_psi=C_rot, K_gamma=K_rot, C_gamma=C_rot, c_py=c_py, c_px=tp.k_tx, w_tread=tp.b,
-        mu=tp.mu, eps_gamma=float(eps_gamma), name=f"{r3.name}+{tp.name}:{lateral_tread}", sources=sources)
+        mu=tp.mu, eps_gamma=float(eps_gamma),
+        friction_law=(tp.mu_kinetic_ratio, tp.mu_decay_speed, tp.mu_load_slope, tp.F_z0), name=f"{r3.name}+{tp.name}:{lateral_tread}", sources=sources)

@@ -101,6 +101,17 @@ PARAMETER_SPECS: dict[str, ParameterSpec] = {
         _spec("C_rr", "1", "Rolling-resistance coefficient of the hysteresis moment M = -C_rr F_z R_e on the belt "
               "(not in the thesis; 0 = thesis model; default: ISO 28580 C_r = 0.010 at 80 km/h, 0.8 LI, 2 m drum, "
               "with the ring's viscous part; see longitudinal.py)", "rigid_ring", 0.0, 0.05),
+        # not in the thesis: the friction law of the slip forces (issue 24, tire_fmu/physics/friction.py)
+        _spec("mu_kinetic_ratio", "1", "Kinetic-to-static ratio of the friction law mu(v_s -> inf) / mu(0) of the slip "
+              "forces (not in the thesis; 1 = constant mu; default: locked-to-peak force ratio of MF 6.1, ~0.72, at "
+              "60 km/h; see friction.py)", "rigid_ring", 0.2, 1.0),
+        _spec("mu_decay_speed", "m/s", "Sliding speed over which the friction law decays from static to kinetic "
+              "(not in the thesis; see friction.py)", "rigid_ring", 0.05, 100.0),
+        _spec("mu_load_slope", "1", "Relative change of the friction coefficient per unit relative load change "
+              "(F_z - F_z0) / F_z0, MF 6.1's PDX2 / PDX1 (not in the thesis; 0 = no load dependence; see friction.py)",
+              "rigid_ring", -0.5, 0.5),
+        _spec("F_z0", "N", "Nominal load of the friction law (MF 6.1's FNOMIN; mu is the static friction there)",
+              "rigid_ring", 100.0, 1.0e5),
         # discretisation
         _spec("n_nodes", "1", "Number of nodes of the discretised flexible ring", "discretisation", 24, 4096, True),
         _spec("n_modes", "1", "Number of ring modes kept in the modal compliance", "discretisation", 1, 1000, True),
@@ -111,7 +122,9 @@ PARAMETER_SPECS: dict[str, ParameterSpec] = {
 SCHEMA = ParameterSchema(PARAMETER_SPECS)
 
 #: Parameters that a file may omit (not in the thesis's tables), with their default values.
-OPTIONAL_DEFAULTS = {"mu": 1.0, "k_tx": 1.52e7, "C_rr": 0.0069}
+OPTIONAL_DEFAULTS = {"mu": 1.0, "k_tx": 1.52e7, "C_rr": 0.0069,
+                     # the friction law (issue 24; sources in tire_fmu/physics/friction.py and README)
+                     "mu_kinetic_ratio": 0.6, "mu_decay_speed": 6.0, "mu_load_slope": -0.05, "F_z0": 4000.0}
 
 BUILTIN_SETS = ("thesis_205_55R16_identified", "thesis_205_55R16_ga", "thesis_205_55R16_cleat_peaks")
 DEFAULT_SET = "thesis_205_55R16_identified"
@@ -150,6 +163,10 @@ class TireParameters:
     c_btheta: float
     k_tx: float
     C_rr: float
+    mu_kinetic_ratio: float
+    mu_decay_speed: float
+    mu_load_slope: float
+    F_z0: float
     n_nodes: int = 360
     n_modes: int = 30
     name: str = "custom"

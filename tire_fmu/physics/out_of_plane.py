@@ -130,6 +130,7 @@ from scipy.optimize import root
 
 from ..parameters.out_of_plane import OutOfPlaneParameters
 from ..numerics._jit import LAPACK_GESV, LAPACK_INT, inline_kernel, kernel
+from .friction import mu_kernel
 from .contact_kernel import (OUT_PS as _OUT_PS, RESULT_FZ as _RES_FZ, RESULT_LENGTH as _RES_LEN,
                              RESULT_NA as _RES_NA, RESULT_STATUS as _RES_STATUS, STATUS_SETTLED as _SETTLED)
 from .rigid_ring import C_FZ as _C_FZ, C_K as _C_K, C_LEN as _C_LEN, C_N as _C_N, F_S as _F_S, OMEGA_B as _OMEGA_B
@@ -142,9 +143,10 @@ Y_B, PSI_B, GAM_B, V_Y, R_B, P_B, F_A, F_PHI = range(8)
 N_STATES = 8
 
 #: Entries of the parameter vector (:meth:`OutOfPlaneRing.parameter_vector`).
+#: P_MUK .. P_FZ0: the friction law beyond mu (kinetic ratio, decay speed, load slope, nominal load; :mod:`.friction`).
 (P_MB, P_IBX, P_IBZ, P_IBY, P_KY, P_CY, P_KPSI, P_CPSI, P_KGAM, P_CGAM, P_CPY, P_CPX, P_W, P_MU, P_EPS, P_R0,
- P_TAIR) = range(17)
-N_PARAMS = 17
+ P_TAIR, P_MUK, P_VMU, P_MUFZ, P_FZ0) = range(21)
+N_PARAMS = 21
 
 #: Entries of the input vector (:class:`WheelInputs` and the contact scalars).
 (U_V, U_VY, U_RA, U_PA, U_GA, U_OMEGA, U_KAPPA, U_RL, U_FZ, U_LEN, U_KZ, U_XC, U_DX) = range(13)
@@ -417,7 +419,11 @@ def rhs_kernel(y, u, x, fz, fx0, pv, f, J, fo):
     alpha, kappa_s, y_p, y_off, sgn, a = contact_slips_kernel(y, u, pv)
     if a > 0.0:
         d = np.zeros((4, N_DERIV))
-        footprint_kernel(x, fz, fx0, u[U_DX], u[U_XC], a, sgn, alpha, kappa_s, u[U_KAPPA], y_p, y_off, pv[P_MU],
+        # the friction law shared with the in-plane brush (issue 24, :mod:`.friction`) at the combined sliding speed
+        # |V| sqrt(kappa^2 + tan^2 alpha) (the combined-slip brush of Pacejka 3rd ed. Ch. 3 slides at one speed); its
+        # state derivatives are left out of J (as the in-plane Jacobian leaves none out: a modified Newton matrix)
+        mu = friction_of(pv, Fz, abs(u[U_V]) * math.hypot(u[U_KAPPA], math.tan(alpha)))
+        footprint_kernel(x, fz, fx0, u[U_DX], u[U_XC], a, sgn, alpha, kappa_s, u[U_KAPPA], y_p, y_off, mu,
                          pv[P_CPY], pv[P_CPX], pv[P_W], fo, d)
         # chain rule to the state: alpha' <- F_a, kappa_s' <- F_phi, y_p and y_off <- gamma_b
         dA = 1.0 / (2.0 * pv[P_CPY] * a * a)
@@ -451,6 +457,12 @@ def rhs_kernel(y, u, x, fz, fx0, pv, f, J, fo):
         f[row] /= inertia
         for k in range(N_STATES):
             J[row, k] /= inertia
+
+
+@kernel
+def friction_of(pv, Fz, v_s):
+    """The friction coefficient mu(F_z, v_s) of the law (:func:`tire_fmu.physics.friction.mu_kernel`) with pv's parameters."""
+    return mu_kernel(pv[P_MU], pv[P_MUK], pv[P_VMU], pv[P_MUFZ], pv[P_FZ0], Fz, v_s)[0]
 
 
 @kernel
@@ -567,7 +579,7 @@ def layer_step_kernel(y, u, x, fz, fx0, pv, dt, h_max, fo):
             return info
         for i in range(N_STATES):
             y[i] += b[i]
-        project_kernel(y, u[U_FZ], pv[P_MU])
+        project_kernel(y, u[U_FZ], friction_of(pv, u[U_FZ], 0.0))
     return 0
 
 
@@ -717,7 +729,8 @@ class OutOfPlaneRing:
         """The parameters as the kernels take them (:data:`P_MB` ...), shape (:data:`N_PARAMS`,)."""
         p = self.params
         return np.array([p.m_b, p.I_bx, p.I_bz, p.I_by, p.K_y, p.C_y, p.K_psi, p.C_psi, p.K_gamma, p.C_gamma,
-                         p.c_py, p.c_px, p.w_tread, p.mu, p.eps_gamma, p.R_0, self.airborne_time], dtype=float)
+                         p.c_py, p.c_px, p.w_tread, p.mu, p.eps_gamma, p.R_0, self.airborne_time, *p.friction_law],
+                        dtype=float)
 
     @staticmethod
     def input_vector(w: WheelInputs, fp: Footprint | None) -> np.ndarray:
@@ -751,7 +764,8 @@ class OutOfPlaneRing:
 
     def project_state(self, y: np.ndarray, fp: Footprint | None) -> np.ndarray:
         """Clip the lagged brush forces to |F| <= 3 mu F_z in place and return y (:func:`project_kernel`)."""
-        project_kernel(y, 0.0 if fp is None else fp.Fz, self.params.mu)
+        Fz = 0.0 if fp is None else fp.Fz
+        project_kernel(y, Fz, friction_of(self.pv, Fz, 0.0))
         return y
 
     def steady_state(self, w: WheelInputs, fp: Footprint, y0: np.ndarray | None = None) -> np.ndarray:

@@ -31,6 +31,7 @@ from scipy.optimize import brentq
 
 from ..parameters import TireParameters
 from ..numerics._jit import LAPACK_GESV, LAPACK_INT, kernel
+from .friction import mu_kernel
 from .longitudinal import (RollingResistance, brush_kernel, brush_linear_force, friction_kernel, friction_limit,
                            rolling_resistance_kernel, rolling_resistance_moment)
 
@@ -40,11 +41,14 @@ N_STATES = 9
 
 #: Entries of the parameter vector of the kernels (:meth:`RigidRing.parameter_vector`): belt mass [kg], sidewall
 #: stiffness and damping (x, z, rotation), belt and rim inertia [kg.m^2], R_e [m], gravity [m/s^2], airborne
-#: decay time [s], k_tx [N/m^2], C_rr [-], mu [-], and the combined-slip factor [-] of the longitudinal slip force
-#: (issue 22: F_x / F_x^pure of the out-of-plane brush, lagged one communication step; exactly 1 in plane).
+#: decay time [s], k_tx [N/m^2], C_rr [-], mu [-], the combined-slip factor [-] of the longitudinal slip force
+#: (issue 22: F_x / F_x^pure of the out-of-plane brush, lagged one communication step; exactly 1 in plane), the
+#: friction law's kinetic ratio [-], decay speed [m/s], load slope [-] and nominal load [N] (:mod:`.friction`), and
+#: the effective rolling radius law R_e(F_z) = a - b atan(c F_z) - d F_z of the brush slip (a [m], b [m], c [1/N],
+#: d [m/N]; :func:`rolling_radius_kernel`; issue 24).  P_RE is the lever arm of the tread force (Eq. 3.112).
 (P_MB, P_KBX, P_CBX, P_KBZ, P_CBZ, P_KBT, P_CBT, P_IBY, P_IAY, P_RE, P_G, P_TAIR, P_KTX, P_CRR,
- P_MU, P_FXS) = range(16)
-N_PARAMS = 16
+ P_MU, P_FXS, P_MUK, P_VMU, P_MUFZ, P_FZ0, P_REA, P_REB, P_REC, P_RED) = range(24)
+N_PARAMS = 24
 
 #: Entries of the contact vector of the kernels (the fields of :class:`ContactForces`, n as a float).
 C_FZ, C_FXN, C_MY, C_LEN, C_K, C_N = range(6)
@@ -87,6 +91,7 @@ class TreadForce(NamedTuple):
         Fx: F_cx + F_slip [N].
         dF_cx, dF_s: dF_x/dF_cx and dF_x/dF_s [-] (F_s the linear brush force).
         dFz: dF_x/dF_z [-] (through the friction limit).
+        dv: dF_x/dv_s [N.s/m] (through the friction limit's sliding speed, :mod:`.friction`).
         sliding: the slip force is at its friction limit (full sliding).
     """
 
@@ -94,6 +99,7 @@ class TreadForce(NamedTuple):
     dF_cx: float
     dF_s: float
     dFz: float
+    dv: float
     sliding: bool
 
 
@@ -107,15 +113,22 @@ class RigidRing:
 
     Args:
         params: tire parameter set (masses, inertias, sidewall stiffness and damping of Table 3.4).
-        R_e: effective rolling radius [m] (modelling choice 3: the ring mean radius R).
+        R_e: lever arm of the tread force on the belt [m] (Eq. 3.112; the ring mean radius R), and the effective
+            rolling radius of the brush slip unless ``rolling_radius`` is given.
         gravity: gravity acting on the belt mass [m/s^2] (0 by default, modelling choice 6).
         airborne_time: time constant [s] with which the tread forces decay without contact (the integrator's
             step h: they vanish within one step).
+        rolling_radius: coefficients (a [m], b [m], c [1/N], d [m/N]) of the effective rolling radius of the brush
+            slip, R_e(F_z) = a - b atan(c F_z) - d F_z (:func:`rolling_radius_kernel`, modelling choice 3 of
+            :mod:`tire_fmu.models.coupled`); None: the constant R_e.
     """
 
-    def __init__(self, params: TireParameters, R_e: float, gravity: float, airborne_time: float):
+    def __init__(self, params: TireParameters, R_e: float, gravity: float, airborne_time: float,
+                 rolling_radius: tuple[float, float, float, float] | None = None):
         self.params = params
         self.R_e = R_e
+        self.rolling_radius = (float(R_e), 0.0, 0.0, 0.0) if rolling_radius is None else tuple(
+            float(x) for x in rolling_radius)
         self.gravity = gravity
         self.airborne_time = airborne_time
         self.k_tx = params.k_tx                      # longitudinal tread stiffness per unit length, Eq. (3.108)
@@ -140,15 +153,21 @@ class RigidRing:
             return None
         return rolling_resistance_moment(self.C_rr, c.Fz, self.R_e, omega_b)
 
-    def tread_force(self, F_cx: float, F_s: float, c: ContactForces) -> TreadForce:
-        """Longitudinal tread force F_cx + F_slip on the belt, F_slip = brush(F_s) limited by mu F_z.
+    def tread_force(self, F_cx: float, F_s: float, c: ContactForces, v_s: float = 0.0) -> TreadForce:
+        """Longitudinal tread force F_cx + F_slip on the belt, F_slip = brush(F_s) limited by mu(F_z, v_s) F_z.
 
         Args:
             F_cx: lagged nominal force of the flexible ring [N] (Eq. 3.105).
             F_s: lagged linear brush force C_x kappa' [N].
             c: contact forces (F_z sets the friction limit; no contact, no slip force).
+            v_s: slip (sliding) velocity of the contact [m/s] (:mod:`.friction`).
         """
-        return TreadForce(*tread_force_kernel(self.params.mu, float(F_cx), float(F_s), float(c.Fz), float(c.n)))
+        return TreadForce(*tread_force_kernel(self.pv, float(F_cx), float(F_s), float(c.Fz), float(c.n),
+                                              float(v_s)))
+
+    def effective_radius(self, Fz: float) -> float:
+        """Effective rolling radius R_e(F_z) [m] of the brush slip at the load F_z [N] (:func:`rolling_radius_kernel`)."""
+        return rolling_radius_kernel(self.pv, float(Fz))[0]
 
     def parameter_vector(self) -> np.ndarray:
         """The parameters as the kernels take them (:data:`P_MB` ...), shape (:data:`N_PARAMS`,)."""
@@ -159,6 +178,8 @@ class RigidRing:
         pv[[P_RE, P_G, P_TAIR, P_KTX, P_CRR, P_MU]] = (self.R_e, self.gravity, self.airborne_time, self.k_tx,
                                                        self.C_rr, p.mu)
         pv[P_FXS] = 1.0                              # no out-of-plane slip: the pure longitudinal brush
+        pv[[P_MUK, P_VMU, P_MUFZ, P_FZ0]] = (p.mu_kinetic_ratio, p.mu_decay_speed, p.mu_load_slope, p.F_z0)
+        pv[[P_REA, P_REB, P_REC, P_RED]] = self.rolling_radius
         return pv
 
     def rhs_and_jacobian(self, y: np.ndarray, vxa: float, vza: float, V: float, T: float,
@@ -192,7 +213,7 @@ class RigidRing:
             y: state after a step, shape (9,) (float64, contiguous).
             c: contact forces of that step.
         """
-        project_kernel(y, float(c.Fz), float(c.n), self.params.mu)
+        project_kernel(y, float(c.Fz), float(c.n), self.pv)
         return y
 
     def contact_column(self, y: np.ndarray, c: ContactForces) -> np.ndarray:
@@ -202,7 +223,7 @@ class RigidRing:
         (:func:`tire_fmu.models.modes.free_rim_matrix`) needs the contact part of the dz column.
         """
         p = self.params
-        tf = self.tread_force(y[7], y[8], c)
+        tf = self.tread_force(y[7], y[8], c)     # the sliding-speed term of the friction law left out (dF/dv_s)
         col = np.zeros(9)
         col[2] = tf.dFz * c.K / p.m_b
         col[3] = c.K / p.m_b
@@ -229,7 +250,7 @@ class RigidRing:
             (y, c): the state (belt velocities 0) and the contact forces there.
         """
         p = self.params
-        w = V / self.R_e                # rim spin of the rotating dampers, corrected for the steady slip below
+        w = V / self.rolling_radius[0]  # rim spin of the rotating dampers, corrected for the steady slip below
         dx = 0.0
         theta_r = -T / p.k_btheta
         dz = None
@@ -258,7 +279,7 @@ class RigidRing:
 
         The slip force F_x - F_cx (F_cx = F_cxn in steady state) is the brush force of F_s = C_x kappa, so
         F_s is its inverse and the steady slip velocity V_sx = -F_s |V| / (C_tx sigma_t) = -kappa |V| (any sign of V;
-        at V = 0 no slip: the standing tread carries F_s as a spring).
+        at V = 0 no slip: the standing tread carries F_s as a spring); the spin is (V - V_sx) / R_e(F_z).
 
         Without contact there is no tread force: F_s = 0 and the spin is V / R_e, whatever the torque (as
         before the friction limit; the torque spins the wheel up once stepping starts).
@@ -269,23 +290,28 @@ class RigidRing:
         p = self.params
         F_cx = c.Fxn
         F_slip = Fx - F_cx                             # the slip force the tread must transmit
-        F_s = 0.0
-        if F_slip != 0.0 and c.n:
-            F_max = friction_limit(p.mu, c.Fz, F_slip, F_cx)[0]
-            try:
-                F_s = brush_linear_force(F_slip, F_max)
-            except ValueError:
-                raise FrictionLimitError(
-                    f"drive torque {T:g} N.m needs a slip force of {F_slip:.6g} N, at or beyond the friction "
-                    f"limit mu F_z - sgn F_cx = {F_max:.6g} N (mu = {p.mu:g}, F_z = {c.Fz:.6g} N): "
-                    "the wheel spins up or locks, there is no steady rolling state") from None
         sigma = 0.5 * c.length
         C_tx = self.k_tx * c.length
-        if V != 0 and C_tx > 0:
-            V_sx = -F_s * abs(V) / (C_tx * sigma)      # steady slip of the brush, dF_s/dt = 0 (kappa = -V_sx / |V|)
-        else:
-            V_sx = 0.0                                 # standstill: the tread holds F_s as a spring, no slip
-        return F_s, (V - V_sx) / self.R_e
+        steady = V != 0 and C_tx > 0                   # standstill: the tread holds F_s as a spring, no slip
+        F_s = V_sx = 0.0
+        if F_slip != 0.0 and c.n:
+            # the friction law depends on the sliding speed V_sx, which the steady F_s sets: fixed point from
+            # V_sx = 0 (the static mu; converges in a few passes, |dmu/dV_sx| V_sx << mu at steady slips)
+            for _ in range(50):
+                mu = mu_kernel(p.mu, p.mu_kinetic_ratio, p.mu_decay_speed, p.mu_load_slope, p.F_z0, c.Fz, V_sx)[0]
+                F_max = friction_limit(mu, c.Fz, F_slip, F_cx)[0]
+                try:
+                    F_s = brush_linear_force(F_slip, F_max)
+                except ValueError:
+                    raise FrictionLimitError(
+                        f"drive torque {T:g} N.m needs a slip force of {F_slip:.6g} N, at or beyond the friction "
+                        f"limit mu F_z - sgn F_cx = {F_max:.6g} N (mu = {mu:g}, F_z = {c.Fz:.6g} N): "
+                        "the wheel spins up or locks, there is no steady rolling state") from None
+                V_new = -F_s * abs(V) / (C_tx * sigma) if steady else 0.0   # dF_s/dt = 0: kappa = -V_sx / |V|
+                if V_new == V_sx:
+                    break
+                V_sx = V_new
+        return F_s, (V - V_sx) / rolling_radius_kernel(self.pv, c.Fz if c.n else 0.0)[0]
 
     def _static_dz(self, contact_at, dx: float, w: float, dz_min: float, guess: float | None = None) -> float:
         """Vertical belt displacement [m] of the static equilibrium at a given dx.
@@ -337,35 +363,72 @@ def contact_vector(c: ContactForces) -> np.ndarray:
 
 # ---- compiled kernels ------------------------------------------------------------------------------------------
 @kernel
-def tread_force_kernel(mu, F_cx, F_s, Fz, n):
-    """:meth:`RigidRing.tread_force` as a tuple (F_x, dF_x/dF_cx, dF_x/dF_s, dF_x/dF_z, sliding).
+def rolling_radius_kernel(pv, Fz):
+    """(R_e [m], dR_e/dF_z [m/N]): the brush slip's effective rolling radius a - b atan(c F_z) - d F_z (F_z >= 0).
 
-    Args:
-        mu: friction [-]; F_cx, F_s: the lagged forces [N]; Fz: contact force [N]; n: nodes in contact.
+    The coefficients (pv[P_REA] ...) are fitted to the kinematic rolling radius of the flexible ring's footprint
+    (:mod:`tire_fmu.models.rolling_radius`); b = c = d = 0 is a constant R_e = a (the thesis's R_e = R).
     """
-    if n == 0.0:
-        return F_cx, 1.0, 0.0, 0.0, True
-    F_max, dmax_dFz, dmax_dFcx = friction_kernel(mu, Fz, F_s, F_cx)
-    F, dF_lin, dF_max, sliding = brush_kernel(F_s, F_max)
-    return F_cx + F, 1.0 + dF_max * dmax_dFcx, dF_lin, dF_max * dmax_dFz, sliding
+    F = max(Fz, 0.0)
+    b, c, d = pv[P_REB], pv[P_REC], pv[P_RED]
+    R_e = pv[P_REA] - b * math.atan(c * F) - d * F
+    dR = -(b * c / (1.0 + (c * F) ** 2) + d) if Fz > 0.0 else 0.0
+    return R_e, dR
 
 
 @kernel
-def combined_tread_force_kernel(pv, F_cx, F_s, Fz, n):
+def friction_of(pv, Fz, v_s):
+    """(mu, dmu/dF_z, dmu/dv_s) of the friction law (:mod:`.friction`) with the parameters of pv."""
+    return mu_kernel(pv[P_MU], pv[P_MUK], pv[P_VMU], pv[P_MUFZ], pv[P_FZ0], Fz, v_s)
+
+
+@kernel
+def tread_force_kernel(pv, F_cx, F_s, Fz, n, v_s):
+    """:meth:`RigidRing.tread_force` as a tuple (F_x, dF_x/dF_cx, dF_x/dF_s, dF_x/dF_z, dF_x/dv_s, sliding).
+
+    Args:
+        pv: parameter vector (the friction law); F_cx, F_s: the lagged forces [N]; Fz: contact force [N]; n: nodes
+        in contact; v_s: slip velocity of the contact [m/s] (the friction law's sliding speed).
+    """
+    if n == 0.0:
+        return F_cx, 1.0, 0.0, 0.0, 0.0, True
+    mu, dmu_dFz, dmu_dv = friction_of(pv, Fz, v_s)
+    F_max, dmax_dFz, dmax_dFcx = friction_kernel(mu, Fz, F_s, F_cx)
+    F, dF_lin, dF_max, sliding = brush_kernel(F_s, F_max)
+    if F_max > 0.0:
+        # the friction limit mu(F_z, v_s) F_z - sgn F_cx: the law's own load and sliding-speed dependence
+        Fz_p = max(Fz, 0.0)
+        dmax_dFz += dmu_dFz * Fz_p
+        dmax_dv = dmu_dv * Fz_p
+    else:
+        dmax_dv = 0.0
+    return F_cx + F, 1.0 + dF_max * dmax_dFcx, dF_lin, dF_max * dmax_dFz, dF_max * dmax_dv, sliding
+
+
+@kernel
+def combined_tread_force_kernel(pv, F_cx, F_s, Fz, n, v_s):
     """:func:`tread_force_kernel` with the slip force F_slip scaled by the combined-slip factor pv[P_FXS] (issue 22).
 
     F_x = F_cx + s F_slip with s = F_x / F_x^pure of the out-of-plane brush of the last communication step
     (:mod:`tire_fmu.models.out_of_plane`); s == 1 (no side slip or camber, or no out-of-plane layer) returns
     :func:`tread_force_kernel`'s numbers untouched, so the in-plane model stays bit-identical.
     """
-    Fx, dF_cx, dF_s, dFz, sliding = tread_force_kernel(pv[P_MU], F_cx, F_s, Fz, n)
+    Fx, dF_cx, dF_s, dFz, dv, sliding = tread_force_kernel(pv, F_cx, F_s, Fz, n, v_s)
     s = pv[P_FXS]
     if s != 1.0:
         Fx = F_cx + s * (Fx - F_cx)
         dF_cx = 1.0 + s * (dF_cx - 1.0)
         dF_s = s * dF_s
         dFz = s * dFz
-    return Fx, dF_cx, dF_s, dFz, sliding
+        dv = s * dv
+    return Fx, dF_cx, dF_s, dFz, dv, sliding
+
+
+@kernel
+def slip_velocity(pv, V, vx, vxa, wb, Fz, n):
+    """(V_sx [m/s], R_e [m], dR_e/dF_z [m/N]): the contact's slip velocity V + vx - vxa - R_e(F_z) omega_b."""
+    R_e, dR = rolling_radius_kernel(pv, Fz if n != 0.0 else 0.0)
+    return V + vx - vxa - R_e * wb, R_e, dR
 
 
 @kernel
@@ -389,6 +452,19 @@ def _jacobian_base(pv, J):
 
 
 @kernel
+def _tread_rows(J, pv, dFx_dz, dFv, R_s, dF_cx, dF_s):
+    """Add the tread force's entries to rows 2 and 5 (belt x, belt spin) of J: F_x depends on the belt height
+    (dFx_dz, through F_z and R_e(F_z)), the belt velocity and spin (dFv, through the sliding speed
+    v_s = V + vx - vxa - R_s omega_b) and the lagged forces F_cx, F_s; row 5 sees it through the lever -R_e."""
+    for row, scale in ((2, 1.0 / pv[P_MB]), (5, -pv[P_RE] / pv[P_IBY])):
+        J[row, 1] += dFx_dz * scale
+        J[row, 2] += dFv * scale
+        J[row, 5] -= dFv * R_s * scale
+        J[row, 7] += dF_cx * scale
+        J[row, 8] += dF_s * scale
+
+
+@kernel
 def ring_rhs_kernel(y, vxa, vza, V, T, c, pv, f, J):
     """f(y) = dy/dt and df/dy of Eqs. (3.110)-(3.114) with the longitudinal terms (compiled, GIL released).
 
@@ -408,7 +484,10 @@ def ring_rhs_kernel(y, vxa, vza, V, T, c, pv, f, J):
     # |V| / sigma_t, sigma_t = C_x / C_tx = a (3.106); |V|: reversing relaxes as forward rolling does, and at
     # standstill the brush is the tread spring C_tx (no division by V: README, low-speed treatment)
     rate = abs(V) / a if a > 0 else 0.0
-    Fx_c, dF_cx, dF_s, dFz, sliding = combined_tread_force_kernel(pv, Fcx, Fs, Fz, n)
+    # the slip velocity with the effective rolling radius R_e(F_z) of the footprint (modelling choice 3), the
+    # sliding speed of the friction law
+    v_s, R_s, dR_s = slip_velocity(pv, V, vx, vxa, wb, Fz, n)
+    Fx_c, dF_cx, dF_s, dFz, dFv, sliding = combined_tread_force_kernel(pv, Fcx, Fs, Fz, n, v_s)
     f[0] = vx - vxa
     f[1] = vz - vza
     # Eqs. (3.110)-(3.111), the rotating dampers with opposite signs in x and z (modelling choice 5)
@@ -430,7 +509,7 @@ def ring_rhs_kernel(y, vxa, vza, V, T, c, pv, f, J):
     if n != 0.0:
         f[7] = rate * (Fxn - Fcx)                                # Eq. (3.105)
         # (3.105) form: steady F_s = C_x kappa
-        f[8] = -C_tx * (V + vx - vxa - R_e * wb) - rate * Fs
+        f[8] = -C_tx * v_s - rate * Fs
         if sliding and f[8] * Fs > 0.0:
             # full sliding and still loading: the sliding tread builds up no further deflection, the
             # state stays on the sliding boundary (see .longitudinal)
@@ -442,23 +521,22 @@ def ring_rhs_kernel(y, vxa, vza, V, T, c, pv, f, J):
         f[8] = -Fs / t_air
     # df/dy: the parameter-only entries of jacobian_base plus the state/contact-dependent ones
     _jacobian_base(pv, J)
-    dFx_dz = dFz * K                       # the friction limit mu F_z follows the belt height
-    J[2, 1] = (c_bx * wa + dFx_dz) / mb
+    # the friction limit mu F_z follows the belt height, and through the sliding speed v_s the belt velocity, spin
+    # and (R_e(F_z) omega_b) height
+    dv_dz = -wb * dR_s * K
+    _tread_rows(J, pv, dFz * K + dFv * dv_dz, dFv, R_s, dF_cx, dF_s)
+    J[2, 1] += c_bx * wa / mb
     J[2, 6] = c_bx * dz / mb
-    J[2, 7] = dF_cx / mb
-    J[2, 8] = dF_s / mb
     J[3, 0] = -c_bz * wa / mb
     J[3, 1] = (-k_bz + K) / mb             # K = dFz/dR_l < 0: the contact adds stiffness
     J[3, 6] = -c_bz * dx / mb
-    J[5, 1] = -R_e * dFx_dz / I_by
-    J[5, 7] = -R_e * dF_cx / I_by
-    J[5, 8] = -R_e * dF_s / I_by
     if hold:
         J[7, 7] = -rate
     elif n != 0.0:
         J[7, 7] = -rate
+        J[8, 1] = -C_tx * dv_dz
         J[8, 2] = -C_tx
-        J[8, 5] = C_tx * R_e
+        J[8, 5] = C_tx * R_s
         J[8, 8] = -rate
     else:
         J[7, 7] = J[8, 8] = -1.0 / t_air
@@ -468,11 +546,15 @@ def ring_rhs_kernel(y, vxa, vza, V, T, c, pv, f, J):
 
 
 @kernel
-def project_kernel(y, Fz, n, mu):
-    """Clip F_s = y[8] to |F_s| <= 3 F_max in contact (n > 0), in place (:meth:`RigidRing.project_state`)."""
+def project_kernel(y, Fz, n, pv):
+    """Clip F_s = y[8] to |F_s| <= 3 F_max in contact (n > 0), in place (:meth:`RigidRing.project_state`).
+
+    F_max with the static friction of the law at the load (sliding speed 0, :mod:`.friction`): the largest limit
+    the tread can reach; a sliding tread whose kinetic limit is lower stays saturated between the two.
+    """
     if n != 0.0:
         Fs = y[F_S]
-        bound = 3.0 * friction_kernel(mu, Fz, Fs, y[F_CX])[0]
+        bound = 3.0 * friction_kernel(friction_of(pv, Fz, 0.0)[0], Fz, Fs, y[F_CX])[0]
         if abs(Fs) > bound:
             y[F_S] = math.copysign(bound, Fs)
 

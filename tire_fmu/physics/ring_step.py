@@ -41,9 +41,9 @@ import numpy as np
 from ..numerics._jit import inline_kernel, kernel
 from .contact_kernel import (RESULT_FX, RESULT_FZ, RESULT_LENGTH, RESULT_MY, RESULT_NA, RESULT_STATUS, STATE_HAS_WARM,
                              STATUS_CLEAR, STATUS_SETTLED, band_half_width, solve_kernel)
-from .rigid_ring import (C_FZ, C_LEN, C_N, N_CONTACT, N_PARAMS, N_STATES, P_MU, VX, VZ, combined_tread_force_kernel,
+from .rigid_ring import (C_FZ, C_LEN, C_N, N_CONTACT, N_PARAMS, N_STATES, OMEGA_B, VX, VZ, combined_tread_force_kernel,
                          midpoint_kernel,
-                         project_kernel, rim_loads_kernel, ring_rhs_kernel)
+                         project_kernel, rim_loads_kernel, ring_rhs_kernel, slip_velocity)
 from ..roads.profiles import box_height, box_mean, interp_mean, interp_point, region_level, remainder, step_height, step_mean
 
 # ---- the state vector st --------------------------------------------------------------------------------------
@@ -390,7 +390,8 @@ def outputs_kernel(st, pv, t, w):
     z_a = st[IN_AZ] + st[AXLE_VZ] * dt
     Fx, Fz, My = rim_loads_kernel(y, st[AXLE_VX], st[AXLE_VZ], pv)
     Fz_c = (1 - wt) * st[C_PREV + C_FZ] + wt * st[C + C_FZ]
-    Fx_c = combined_tread_force_kernel(pv, y[7], y[8], Fz_c, st[C + C_N])[0]
+    v_s = slip_velocity(pv, st[IN_V], y[VX], st[AXLE_VX], y[OMEGA_B], Fz_c, st[C + C_N])[0]
+    Fx_c = combined_tread_force_kernel(pv, y[7], y[8], Fz_c, st[C + C_N], v_s)[0]
     o = W_OUT
     w[o] = t
     w[o + 1] = Fx
@@ -531,7 +532,7 @@ def step_kernel(st, w, backup, pv, rd, tab, cx, out):
         if c[C_N] == 0.0:
             y_new[7] = y_new[8] = 0.0          # airborne: no tread forces without contact
         else:
-            project_kernel(y_new, c[C_FZ], c[C_N], pv[P_MU])
+            project_kernel(y_new, c[C_FZ], c[C_N], pv)
         _next_grid_point(st, y, y_new, c, h, V)
         comp = pv[M_R] + pv[M_H0] - (st[IN_AZ] + st[AXLE_VZ] * (st[T] - st[IN_TIME]) - lift)
         if comp > pv[M_MAXPEN]:

@@ -56,6 +56,7 @@ RUNNERS = {
     "ring3d_response": "tire_fmu.scenarios.ring3d_response:run_response",
     "quarter_car": "tire_fmu.scenarios.quarter_car:run_quarter_car",
     "speed_stiffness": "tire_fmu.scenarios.speed_stiffness:run",
+    "rolling_radius": "tire_fmu.scenarios.rolling_radius:run",
     "rolling_resistance": "tire_fmu.scenarios.rolling_resistance:run",
     "slip_sweep": "tire_fmu.scenarios.slip_sweep:run",
     "enveloping": "tire_fmu.scenarios.enveloping:run",

@@ -11,8 +11,8 @@ controller on the rim spin, T_k = K_p e_k + K_i sum_j e_j dt with e = V (1 + kap
 communication step at a time (:class:`.rig.SteppedRig`).  Why a spin controller and not a torque sweep:
 
 - a torque fixes the slip only where F_x(kappa) still rises; past the friction limit the brush force is
-  flat (|F_x| = mu F_z exactly, ``physics/longitudinal.py``) and no torque holds a slip there -- the wheel
-  spins up or locks (the model's steady state reports this as a friction-limit error).  A slip-controlled
+  flat or falls (|F_x| = mu(F_z, v_s) F_z, ``physics/longitudinal.py``, ``physics/friction.py``) and no torque
+  holds a slip there -- the wheel spins up or locks (the model's steady state reports this as a friction-limit error).  A slip-controlled
   rig (as the TYDEX measurements are run) holds any slip; the controller's gain K_p is the stiffness the
   tire no longer provides in full sliding;
 - the FMU has no spin input, and should not: a wheel's spin is the vehicle's state.
@@ -25,6 +25,10 @@ C_x / V on the belt's fore-aft motion), 29 ms at 6 kN and 60 km/h; with the PI t
 height (``load_control``, time constant ``load_time_constant_s``), as a TYDEX rig holds the load -- without
 it, the belt's fore-aft displacement under F_x changes F_z by up to 2 % at fixed axle height.  The slip is
 reported as measured (the mean of (R_e omega - V) / V over the window; the PI leaves no steady error).
+
+After the grid the rig brakes to the locked wheel (``locked``, kappa = -1: the spin target 0) and reports
+``Fx_locked_over_peak`` = |F_x(-1)| / the largest |F_x| of the grid's braking side, per load (issue 24; field
+0.6-0.9, MF 6.1 0.71-0.72): the fall past the peak comes from the friction law's sliding-speed decay.
 
 The slip stiffness dF_x/dkappa at kappa = 0 is taken from extra points at +-h and +-2h (``stiffness_slips``)
 by Richardson extrapolation of the secants S(h) = (F(h) - F(-h)) / (kappa(h) - kappa(-h)): S(h) = C (1 +
@@ -68,6 +72,8 @@ SCHEMA = sc.scenario("TYDEX-style steady longitudinal slip sweep", {
         "hold_s": sc.number("time each slip is held", "s", 0.6, gt=0.0, le=10.0),
         "average_s": sc.number("averaging window at the end of each hold", "s", 0.025, gt=0.0, le=10.0),
         "ramp_rate": sc.number("rate at which the target slip moves between points", "1/s", 1.0, gt=0.0, le=100.0),
+        "locked": sc.flag("after the grid, brake to the locked wheel (kappa = -1, omega = 0) and report F_x there "
+                          "over the braking peak (issue 24)", True),
     }),
     "controller": sc.table("the PI spin controller on the drive torque", {
         "kp": sc.number("proportional gain", "N.m.s/rad", 600.0, gt=0.0, le=1e6),
@@ -94,11 +100,13 @@ def slip_grid(slip: dict) -> list[float]:
     return grid
 
 
-def _visit_order(grid: list[float], h: list[float]) -> list[tuple[str, float]]:
+def _visit_order(grid: list[float], h: list[float], locked: bool = False) -> list[tuple[str, float]]:
     """(role, target) in the order the rig visits them: the stiffness points around free rolling first, then
-    the grid from its smallest slip up (small steps, so the transients between points stay small)."""
+    the grid from its smallest slip up (small steps, so the transients between points stay small), then (if
+    ``locked``) the locked wheel kappa = -1."""
     h1, h2 = h
-    return [("stiffness", k) for k in (-h1, h1, -h2, h2)] + [("grid", k) for k in grid]
+    return ([("stiffness", k) for k in (-h1, h1, -h2, h2)] + [("grid", k) for k in grid]
+            + ([("locked", -1.0)] if locked else []))
 
 
 def sweep_load(runner, settings: dict, load: float, speed: float, spec: dict, progress: str | None = None) -> dict:
@@ -127,14 +135,14 @@ def sweep_load(runner, settings: dict, load: float, speed: float, spec: dict, pr
     if not 1 <= n_avg <= n_hold:
         raise ScenarioError(f"[slip] average_s = {slip['average_s']:g} s must be between one communication step "
                             f"and hold_s = {slip['hold_s']:g} s")
-    order = _visit_order(slip_grid(slip), list(slip["stiffness_slips"]))
+    order = _visit_order(slip_grid(slip), list(slip["stiffness_slips"]), slip["locked"])
     bar = None
     if progress:
         from tqdm import tqdm
 
         bar = tqdm(total=len(order), desc=progress, unit="slip", leave=False, mininterval=0.5)
     integral, z, kappa_now = 0.0, free.axle_z, 0.0
-    out = {"free": free, "grid": [], "stiffness": []}
+    out = {"free": free, "grid": [], "stiffness": [], "locked": []}
     try:
         for role, target in order:
             n_ramp = math.ceil(abs(target - kappa_now) / slip["ramp_rate"] / dt)
@@ -198,23 +206,31 @@ def run(spec: dict, out_dir: Path, name: str, backend: str = "fmu") -> dict:
     Fx = [[p["Fx"] for p in r["grid"]] for r in results]
     stiffness = [slip_stiffness(r["stiffness"]) for r in results]
     peak = [max(abs(f) for f in row) for row in Fx]
+    # the braking peak (kappa < 0 of the grid) and the locked wheel (issue 24: MF 6.1 gives F(-1) / peak 0.71-0.72)
+    brake_peak = [max(abs(p["Fx"]) for p in r["grid"] if p["target"] < 0) for r in results]
+    locked = [r["locked"][0]["Fx"] if r["locked"] else None for r in results]
     csv_path, png_path = out_dir / f"{name}.csv", out_dir / f"{name}.png"
     write_table(csv_path, ["load_N", "role", "slip_target", "slip_measured", "Fx_N", "Fz_N", "My_Nm",
                            "drive_torque_Nm", "axle_height_m", "Fx_sd_in_window_N"],
                 [(L, role, p["target"], p["slip"], p["Fx"], p["Fz"], p["My"], p["torque"], p["axle_z"], p["Fx_sd"])
-                 for L, r in zip(loads, results) for role in ("stiffness", "grid") for p in r[role]])
+                 for L, r in zip(loads, results) for role in ("stiffness", "grid", "locked") for p in r[role]])
     summary = {
         "backend": backend,
         "parameter_set": spec["parameter_set"],
         "speed_kmh": rig["speed_kmh"],
         "loads_N": loads,
         "mu": params.mu,
+        "friction_law": {k: getattr(params, k) for k in ("mu_kinetic_ratio", "mu_decay_speed", "mu_load_slope",
+                                                         "F_z0")},
         "slip_ratio": grid,
         "Fx_N": Fx,
         "slip_stiffness_N": stiffness,
         "Fx_peak_N": peak,
         "slip_stiffness_per_load": [c / L for c, L in zip(stiffness, loads)],
         "Fx_peak_over_Fz": [f / L for f, L in zip(peak, loads)],
+        "Fx_braking_peak_N": brake_peak,
+        "Fx_locked_N": locked,
+        "Fx_locked_over_peak": [None if f is None else abs(f) / b for f, b in zip(locked, brake_peak)],
         "slip_ratio_measured": [[p["slip"] for p in r["grid"]] for r in results],
         "slip_error_max": max(abs(p["slip"] - p["target"]) for r in results for p in r["grid"]),
         "Fz_N": [[p["Fz"] for p in r["grid"]] for r in results],
@@ -235,9 +251,10 @@ def summary_lines(s: dict) -> list[str]:
             f"{s['speed_kmh']:g} km/h, slip {fmt(s['slip_ratio'][0])} .. {fmt(s['slip_ratio'][-1])} "
             f"({len(s['slip_ratio'])} points), mu = {fmt(s['mu'])}, largest slip error {s['slip_error_max']:.1e}")]
     rows = list(zip(s["loads_N"], s["slip_stiffness_N"], s["slip_stiffness_per_load"], s["Fx_peak_N"],
-                    s["Fx_peak_over_Fz"], s["effective_rolling_radius_m"]))
-    return head + table_lines(("load [N]", "dFx/dkappa [N]", "/ Fz [-]", "peak |Fx| [N]", "/ Fz [-]", "R_e [m]"),
-                              rows, digits=5)
+                    s["Fx_peak_over_Fz"], ["-" if r is None else r for r in s["Fx_locked_over_peak"]],
+                    s["effective_rolling_radius_m"]))
+    return head + table_lines(("load [N]", "dFx/dkappa [N]", "/ Fz [-]", "peak |Fx| [N]", "/ Fz [-]",
+                               "locked / peak [-]", "R_e [m]"), rows, digits=5)
 
 
 def _plot(path, s):
