@@ -365,7 +365,7 @@ def _border(consts, n_pre, na, ca, sa, xa, za, ha, ya, st, key_d, lu_taa, lu_m, 
     D_new = np.empty((na - n_pre, 3, 3))
     for k in range(n_pre, na):
         r = node_forces(R, k_E, k_G, mu, ca[k], sa[k], xa[k], za[k], ha[k], ya[k, 0], ya[k, 1], ya[k, 2])
-        node_jacobian(k_E, k_G, mu, r[9], r[10], r[3], r[4], r[5], r[6], r[11], r[12], D_new, k - n_pre)
+        node_jacobian(k_E, k_G, r[13], r[9], r[10], r[3], r[4], r[5], r[6], r[11], r[12], D_new, k - n_pre)
     if not border_factors(lu_m, lu_piv, 3 * st[STATE_KEY_N], 3 * n_pre, lu_taa, 3 * na, D_new, key_d):
         st[STATE_HAVE_LU] = 0
 

@@ -474,7 +474,7 @@ def newton_on_set(consts, cp, sp, x_B, z_B, h_t, y, taa, lu, piv, key_d, have_lu
             r = node_forces(R, k_E, k_G, mu, cp[k], sp[k], x_B[k], z_B[k], h_t[k], y[k, 0], y[k, 1], y[k, 2])
             q[3 * k], q[3 * k + 1], q[3 * k + 2] = r[0], r[1], r[2]
             if fresh:
-                node_jacobian(k_E, k_G, mu, r[9], r[10], r[3], r[4], r[5], r[6], r[11], r[12], D, k)
+                node_jacobian(k_E, k_G, r[13], r[9], r[10], r[3], r[4], r[5], r[6], r[11], r[12], D, k)
         if fresh:
             _newton_matrix(taa, D, n, lu, key_d)
             factorisations += 1

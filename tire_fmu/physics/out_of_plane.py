@@ -420,9 +420,9 @@ def rhs_kernel(y, u, x, fz, fx0, pv, f, J, fo):
     if a > 0.0:
         d = np.zeros((4, N_DERIV))
         # the friction law shared with the in-plane brush (issue 24, :mod:`.friction`) at the combined sliding speed
-        # |V| sqrt(kappa^2 + tan^2 alpha) (the combined-slip brush of Pacejka 3rd ed. Ch. 3 slides at one speed); its
-        # state derivatives are left out of J (as the in-plane Jacobian leaves none out: a modified Newton matrix)
-        mu = friction_of(pv, Fz, abs(u[U_V]) * math.hypot(u[U_KAPPA], math.tan(alpha)))
+        # of the wheel's kinematic slips, sqrt((kappa V)^2 + V_y^2) (the combined-slip brush of Pacejka 3rd ed. Ch. 3
+        # slides at one speed): inputs only, so J stays exact
+        mu = friction_of(pv, Fz, math.hypot(u[U_KAPPA] * u[U_V], u[U_VY]))
         footprint_kernel(x, fz, fx0, u[U_DX], u[U_XC], a, sgn, alpha, kappa_s, u[U_KAPPA], y_p, y_off, mu,
                          pv[P_CPY], pv[P_CPX], pv[P_W], fo, d)
         # chain rule to the state: alpha' <- F_a, kappa_s' <- F_phi, y_p and y_off <- gamma_b

@@ -146,6 +146,21 @@ _N_OUT = 11
 
 
 @kernel
+def cone_slope(mu, ce, se, vs):
+    """rho = tan(eta + atan mu) (v_s >= 0) or tan(atan mu - eta) (v_s < 0): the tread-frame shear limit per unit
+    normal force of the road-frame Coulomb cone (:func:`node_forces`), floored at 0 (a tilt beyond the cone: no
+    shear on that side) and capped at 1e3 (a cone edge near the tread's direction)."""
+    te = se / ce
+    if vs >= 0.0:
+        num, den = te + mu, 1.0 - te * mu
+    else:
+        num, den = mu - te, 1.0 + te * mu
+    if den <= num * 1e-3:
+        return 1e3
+    return max(num / den, 0.0)
+
+
+@kernel
 def node_forces(R, k_E, k_G, mu, cp, sp, x_B, z_B, h_t, u, v, beta):
     """Tread deformation, forces and generalised forces of one node (compiled; scalars in, scalars out).
 
@@ -158,7 +173,8 @@ def node_forces(R, k_E, k_G, mu, cp, sp, x_B, z_B, h_t, u, v, beta):
 
     Returns:
         (q_u [N], q_v [N], q_M [N.m] of Eq. 3.100, u_s [m], v_s [m], F_n [N], F_t [N], cos eta, sin eta,
-        cos beta, sin beta, g = k_G v_s / S, tanh g) -- the last four for :func:`node_jacobian`.
+        cos beta, sin beta, g = k_G v_s / S, tanh g, rho = the cone slope of S) -- the last five for
+        :func:`node_jacobian`.
     """
     cb = np.cos(beta)
     sb = np.sin(beta)
@@ -170,28 +186,35 @@ def node_forces(R, k_E, k_G, mu, cp, sp, x_B, z_B, h_t, u, v, beta):
     us = -Ru * cb - v * sb + x_B * se + z_B * ce             # Eq. (3.96)
     vs = Ru * sb - v * cb + x_B * ce - z_B * se              # Eq. (3.97)
     Fn = k_E * (us - h_t)                                    # Eq. (3.98) / (4.119)
-    # Eq. (3.99) F_ts = k_Gs v_s, limited by Coulomb friction |F_ts| <= mu |F_ns| through a smooth
-    # saturation F_ts = S tanh(k_Gs v_s / S), S = mu max(-F_ns, 0) + 1 mN.  The thesis assumes full
+    # Eq. (3.99) F_ts = k_Gs v_s, limited by Coulomb friction through a smooth saturation
+    # F_ts = S tanh(k_Gs v_s / S), S = rho max(-F_ns, 0) + 1 mN.  The limit is the road frame's (issue 24):
+    # |p_tau| <= mu |p_sigma| of Eq. (3.101) with p_sigma = cos(eta) F_n - sin(eta) F_t, p_tau = sin(eta) F_n +
+    # cos(eta) F_t bounds the tread-frame shear to N tan(eta - atan mu) <= F_ts <= N tan(eta + atan mu), N = -F_ns:
+    # the friction cone turned by the tread's tilt eta, so rho = tan(eta + atan mu) on the side of a positive
+    # shear and tan(atan mu - eta) on the other (rho = mu at eta = 0, the tread-frame limit |F_ts| <= mu |F_ns| of
+    # before, which let the road-frame ratio reach 1.05-1.10 at the footprint edges).  The thesis assumes full
     # adhesion; then a node that touches down is at once sheared to x_B = R_e phi and the force-
     # deflection curve jumps *down* by up to 11 N whenever nodes enter (non-monotone, with cycling
     # contact sets).  With mu = 1 the curve is monotone and reproduces the thesis's simulated Table 3.2
     # deflections to 0.1 % (8.49/13.08, 13.57/20.67, 18.36/27.72 mm vs 8.50/13.07, 13.56/20.67,
     # 18.36/27.73 mm), so the thesis's own solver evidently limited the edge shear the same way.
-    S = mu * max(-Fn, 0.0) + 1e-3
+    rho = cone_slope(mu, ce, se, vs)
+    S = rho * max(-Fn, 0.0) + 1e-3
     g = k_G * vs / S
     th = np.tanh(g)
     Ft = S * th
     qu = cb * Fn - sb * Ft                                   # Eq. (3.100)
     qv = sb * Fn + cb * Ft
     qm = us * Ft
-    return qu, qv, qm, us, vs, Fn, Ft, ce, se, cb, sb, g, th
+    return qu, qv, qm, us, vs, Fn, Ft, ce, se, cb, sb, g, th, rho
 
 
 @kernel
-def node_jacobian(k_E, k_G, mu, cb, sb, us, vs, Fn, Ft, g, th, D, k):
+def node_jacobian(k_E, k_G, rho, cb, sb, us, vs, Fn, Ft, g, th, D, k):
     """Write the node's Jacobian dq/d(u, v, beta) of Eqs. (3.96)-(3.100) into ``D[k]`` (3 x 3).
 
-    Args: the node's stiffnesses and friction, and the intermediates :func:`node_forces` returns.
+    Args: the node's stiffnesses, the cone slope rho of its friction limit, and the intermediates
+    :func:`node_forces` returns.
 
     This is the thesis's H of Eq. (3.102) at the current state, derived analytically: the printed coefficients
     (B.165)-(B.170) contain evident typos (e.g. terms R_e phi^2 cos(phi) that are not the derivative of any
@@ -202,9 +225,12 @@ def node_jacobian(k_E, k_G, mu, cb, sb, us, vs, Fn, Ft, g, th, D, k):
     dvs0, dvs1, dvs2 = sb, -cb, -us
     sech2 = 1.0 - th * th
     dFn0, dFn1, dFn2 = k_E * dus0, k_E * dus1, k_E * dus2
-    # the Coulomb limit S = mu max(-F_n, 0) + 1 mN depends on F_n only in compression
-    m = -mu if Fn < 0.0 else 0.0
+    # the Coulomb limit S = rho(eta) max(-F_n, 0) + 1 mN: through F_n in compression, and through the tilt
+    # eta = phi + beta (d eta / d beta = 1) with d rho / d eta = +-(1 + rho^2) (rho = tan(eta +- atan mu))
+    m = -rho if Fn < 0.0 else 0.0
     dS0, dS1, dS2 = m * dFn0, m * dFn1, m * dFn2
+    if Fn < 0.0 and 0.0 < rho < 1e3:
+        dS2 += (1.0 if vs >= 0.0 else -1.0) * (1.0 + rho * rho) * (-Fn)
     a = k_G * sech2
     c = th - g * sech2
     dFt0 = a * dvs0 + c * dS0
@@ -239,4 +265,4 @@ def tread_kernel(consts, phi, x_B, z_B, h_t, y, jacobian, out, D):
         for c in range(11):
             out[k, c] = r[c]
         if jacobian:
-            node_jacobian(k_E, k_G, mu, r[9], r[10], r[3], r[4], r[5], r[6], r[11], r[12], D, k)
+            node_jacobian(k_E, k_G, r[13], r[9], r[10], r[3], r[4], r[5], r[6], r[11], r[12], D, k)

@@ -18,6 +18,14 @@ mean, from the cleat's arrival on), and the run's wall times [s] (:mod:`tire_fmu
   figure (which is the same code path, :func:`simulate_cleat`, repeated in one process: see
   :func:`tire_fmu.studies.bench.cleat_fmu_figures`);
 - ``wall_s`` (added by :func:`tire_fmu.scenarios.run_scenario`): the whole scenario, files included.
+
+``Fz_static_N`` is the mean of F_z before the tire first touches the cleat (issue 24, item 7): the undeformed
+tire (free radius R_0, axle at height z_a above the road) reaches the cleat's top edge (height h) at
+x_touch = sqrt(R_0^2 - (z_a - h)^2) ahead of the axle (flat-road geometry; the drum's curvature makes the touch
+later, so the window is on the safe side), i.e. x_touch / V before ``arrival_s``; the window ends
+:data:`STATIC_MARGIN_S` earlier still.  A run whose cleat is already under the tire at t = 0 (a low speed with an
+early ``arrival_s``: at 3 km/h the 10 mm cleat is touched 0.15 s before it reaches the axle) has no static window
+and is refused with the ``arrival_s`` it needs.
 """
 
 from __future__ import annotations
@@ -28,6 +36,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..parameters import load_parameter_set
 from ..simulation.backends import make_runner
 from . import keys
 from . import schema as sc
@@ -57,6 +66,9 @@ SCHEMA = sc.scenario("cleat on a drum (Sec. 3.4.3)", {
     }),
 })
 
+
+#: Time [s] between the end of the static window and the tire's first touch of the cleat.
+STATIC_MARGIN_S = 0.005
 
 #: Frequency bands [Hz] of the spectral peaks of Fz and Fx after the cleat.
 FZ_BAND = (40.0, 150.0)
@@ -122,6 +134,7 @@ def simulate_cleat(spec: dict, backend: str = "fmu", progress: bool = True, sett
     instantiate_s = runner.instantiate_s if runner.instantiated_at >= t0 else 0.0   # not a reused instance's
     z_a = runner.axle_height_for_load(settings, run["load"], run["speed"])
     search_s = time.perf_counter() - t1
+    run["static_until"] = static_window_end(settings, run, z_a)
     n = int(round(run["duration"] / run["dt"]))
     inputs = {"road_height": 0.0, "axle_x": 0.0, "axle_z": np.full(n, z_a), "speed": run["speed"],
               "drive_torque": 0.0}
@@ -130,6 +143,27 @@ def simulate_cleat(spec: dict, backend: str = "fmu", progress: bool = True, sett
     timing = {"instantiate_s": instantiate_s, "initialise_s": search_s + rt.initialise_s, "stepping_s": rt.stepping_s,
               "simulated_s": rt.simulated_s, "real_time_factor": rt.real_time_factor}
     return {"traces": res, "axle_z": z_a, "run": run, "settings": settings, "timing": timing}
+
+
+def static_window_end(settings: dict, run: dict, axle_z: float) -> float:
+    """End [s] of the static window: the tire's first touch of the cleat less :data:`STATIC_MARGIN_S` (module
+    docstring).
+
+    Raises:
+        ScenarioError: the window is shorter than two communication steps (the cleat is under the tire at once).
+    """
+    p = load_parameter_set(settings["parameter_set"])
+    R0, h = p.R + p.h0, run["cleat_mm"][0] * 1e-3
+    x_touch = float(np.sqrt(max(R0 * R0 - (axle_z - h) ** 2, 0.0)))
+    lead = x_touch / run["speed"]
+    end = run["arrival"] - lead - STATIC_MARGIN_S
+    if end < 2.0 * run["dt"]:
+        need = lead + STATIC_MARGIN_S + 2.0 * run["dt"]
+        raise ScenarioError(f"[cleat] arrival_s = {run['arrival']:g} s leaves no static window at "
+                            f"{run['speed_kmh']:g} km/h: the tire touches the cleat {x_touch * 1e3:.0f} mm ahead of "
+                            f"the axle, {lead:.3f} s before it arrives; set arrival_s >= {need:.3f} s (and "
+                            "duration_s after it)")
+    return end
 
 
 def run(spec: dict, out_dir: Path, name: str, backend: str = "fmu") -> dict:
@@ -149,7 +183,7 @@ def run(spec: dict, out_dir: Path, name: str, backend: str = "fmu") -> dict:
     t = res["time"]
     dt = runp["dt"]
     Fz, Fx = res["Fz"], res["Fx"]
-    before = t < runp["arrival"] - 0.02
+    before = t < runp["static_until"]                 # before the tire touches the cleat (module docstring)
     Fz_static = float(Fz[before].mean()) if before.any() else float(Fz[0])
     after = t >= runp["arrival"] - 0.01
     fz_f, fz_a = amplitude_spectrum(Fz[after], dt)
