@@ -6,7 +6,8 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
-from tire_fmu.interface import (APPENDED_CONFIG, CONFIG, INPUTS, LEGACY_INPUTS, LEGACY_OUTPUTS, OUTPUTS, all_variables,
+from tire_fmu.interface import (APPENDED_CONFIG, APPENDED_PARAMETERS, CONFIG, INPUTS, LEGACY_INPUTS, LEGACY_OUTPUTS,
+                                OUTPUTS, all_variables,
                                 variables_markdown)
 from tire_fmu.parameters import PARAMETER_SPECS, load_parameter_set
 
@@ -31,10 +32,12 @@ def test_variable_order_and_sets():
     # value references (index in this order) of today's variables are unchanged; error_message keeps its own
     new = [n for n in names if n in INPUTS or n in OUTPUTS][len(LEGACY_INPUTS) + len(LEGACY_OUTPUTS):]
     # and the configuration appended after them (spin_mode, issue 22) follows them
-    assert names[names.index("error_message") + 1:] == new + list(APPENDED_CONFIG)
+    # and the configuration appended after them (spin_mode, issue 22) follows them, then the friction law's
+    # parameters (issue 24)
+    assert names[names.index("error_message") + 1:] == new + list(APPENDED_CONFIG) + list(APPENDED_PARAMETERS)
     assert new == [n for n in INPUTS if n not in LEGACY_INPUTS] + [n for n in OUTPUTS if n not in LEGACY_OUTPUTS]
     assert names[len(LEGACY_INPUTS):len(LEGACY_INPUTS) + len(LEGACY_OUTPUTS)] == list(LEGACY_OUTPUTS)
-    assert names.index("error_message") == len(names) - len(new) - len(APPENDED_CONFIG) - 1
+    assert names.index("error_message") == len(names) - len(new) - len(APPENDED_CONFIG) - len(APPENDED_PARAMETERS) - 1
 
 
 def test_check_names_variable_value_and_range():

@@ -239,6 +239,10 @@ CONFIG: dict[str, Variable] = {v.name: v for v in (
 #: every other variable, so that no value reference before them moves
 APPENDED_CONFIG = ("spin_mode",)
 
+#: tire parameters added after that (issue 24, the friction law): they follow the appended configuration, so that
+#: no value reference before them moves
+APPENDED_PARAMETERS = ("mu_kinetic_ratio", "mu_decay_speed", "mu_load_slope", "F_z0")
+
 #: The configuration entries that configure the model itself (all of CONFIG but the parameter-set choice).
 MODEL_CONFIG_NAMES = tuple(name for name in CONFIG if name != "parameter_set")
 
@@ -276,8 +280,10 @@ def all_variables(defaults: TireParameters | None = None) -> dict[str, Variable]
     new_in = {k: v for k, v in inputs.items() if k not in LEGACY_INPUTS}
     new_out = {k: v for k, v in OUTPUTS.items() if k not in LEGACY_OUTPUTS}
     config = {k: v for k, v in CONFIG.items() if k not in APPENDED_CONFIG}
-    return {**{k: inputs[k] for k in LEGACY_INPUTS}, **{k: OUTPUTS[k] for k in LEGACY_OUTPUTS}, **params, **config,
-            **DIAGNOSTICS, **new_in, **new_out, **{k: CONFIG[k] for k in APPENDED_CONFIG}}
+    before = {k: v for k, v in params.items() if k not in APPENDED_PARAMETERS}
+    return {**{k: inputs[k] for k in LEGACY_INPUTS}, **{k: OUTPUTS[k] for k in LEGACY_OUTPUTS}, **before, **config,
+            **DIAGNOSTICS, **new_in, **new_out, **{k: CONFIG[k] for k in APPENDED_CONFIG},
+            **{k: params[k] for k in APPENDED_PARAMETERS}}
 
 
 def free_radius_start(params: TireParameters) -> float:

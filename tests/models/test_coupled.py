@@ -7,6 +7,7 @@ import pytest
 
 from tire_fmu.models.coupled import CoupledTireModel, ModelConfig, ModelInputError
 from tire_fmu.models.statics import ring_deflection_for_load
+from tire_fmu.physics.friction import friction_coefficient
 from tire_fmu.scenarios.signals import amplitude_spectrum, peak_frequency
 from regression_pins import check, pin
 
@@ -54,7 +55,9 @@ def test_free_rolling_resistance_and_drive_torque(params):
     z = m.axle_height_for_load(4000.0, 10.0)
     out = m.initialise(axle_z=z, speed=10.0)
     assert out.Fx < 0 and abs(out.My) < 1e-9          # rolling resistance, no torque on a free rim
-    assert out.omega == pytest.approx(10.0 / params.R, rel=1e-3)
+    # the spin of free rolling: V / R_e(F_z), the footprint's effective rolling radius (issue 24,
+    # models/rolling_radius.py), to the slip that balances the rolling moments (kappa ~ 1e-3)
+    assert out.omega == pytest.approx(10.0 / m.ring.effective_radius(m.grid.contact.Fz), rel=1e-3)
     # a drive torque of 100 N.m: steady traction ~ T / R_e and the spindle moment reacts -T
     m.initialise(axle_z=z, speed=10.0)
     for _ in range(600):
@@ -178,7 +181,9 @@ def test_ga_set_rotation_mode_is_7_percent_below_the_thesis_29_hz(params_ga):
     # is part of the mode's spring, and k_tx now gives the literature slip stiffness C_x = 20 F_z (issue 12).
     # The gap is stated in README ("Modes"); thesis_205_55R16_cleat_peaks closes it.  Tolerance: 0.5 % on the gap
     rot = next(x["frequency_Hz"] for x in rig_modes(params_ga, "fixed") if x["dominant"] == "rotation_belt")
-    assert rot / THESIS_LONGITUDINAL_HZ - 1 == pytest.approx(-0.073, abs=0.005)
+    # issue 24: the brush slip's R_e(F_z) = 324.5 mm (was R = 320 mm) stiffens the tread's part of the rotation
+    # spring (C_tx R_e R): -7.3 % -> -6.7 % (27.06 Hz)
+    assert rot / THESIS_LONGITUDINAL_HZ - 1 == pytest.approx(-0.067, abs=0.005)
 
 
 def test_cleat_peaks_set_has_the_thesis_peaks_with_the_axle_held(params, params_cleat_peaks):
@@ -423,10 +428,14 @@ def test_slip_stiffness_and_small_slip_limit(params):
         a = 0.5 * c.length
         C_x = params.k_tx * 2 * a * a
         assert C_x / c.Fz == pytest.approx(20.0, rel=0.01)
-        kappa = (params.R * out.omega - V) / V
+        # the brush's slip with its effective rolling radius R_e(F_z) (issue 24) and the friction law's mu at the
+        # steady slip velocity v_s = -kappa V (physics/friction.py)
+        kappa = (m.ring.effective_radius(c.Fz) * out.omega - V) / V
         F_cx = m.grid.y[7]
         F_slip = out.Fx_contact - F_cx
-        zz = C_x * kappa / (3 * (params.mu * c.Fz - np.sign(kappa) * F_cx))
+        mu = friction_coefficient(params.mu, params.mu_kinetic_ratio, params.mu_decay_speed, params.mu_load_slope,
+                                  params.F_z0, c.Fz, -kappa * V).mu
+        zz = C_x * kappa / (3 * (mu * c.Fz - np.sign(kappa) * F_cx))
         assert F_slip == pytest.approx(C_x * kappa * (1 - abs(zz) + zz * zz / 3), rel=1e-9)
         assert abs(F_slip / (C_x * kappa) - 1) <= abs(zz)
         # Fx = (T + My) / R_e, My the contact's rolling moment (3.109) plus the hysteresis M_rr
@@ -437,7 +446,8 @@ def test_slip_stiffness_and_small_slip_limit(params):
 def test_large_slip_limit_is_mu_fz(params):
     # issue 12: T = 3000 N.m used to give Fx = 2.3 Fz at 2.7 % slip.  Now there is no steady state beyond the
     # friction limit (initialise refuses it), and stepping with it the wheel spins up while the tread force
-    # F_cx + F_slip sits at mu Fz_contact (to rounding) and never exceeds it
+    # F_cx + F_slip sits at mu Fz_contact (to rounding) and never exceeds it; mu of the friction law (issue 24) at
+    # the contact's slip velocity v_s = V + vx - R_e(F_z) omega_b: the kinetic mu once the wheel slides fast
     m = CoupledTireModel(params)
     V = 10.0
     z = m.axle_height_for_load(4000.0, V)
@@ -447,12 +457,17 @@ def test_large_slip_limit_is_mu_fz(params):
     assert m.grid.y[8] == 0.0
     for T, sign in ((3000.0, 1.0), (-3000.0, -1.0)):
         m.initialise(axle_z=z, speed=V)
-        ratio = []
+        ratio, static = [], []
         for _ in range(200):
             o = m.step(5e-4, 0.0, 0.0, z, V, T)
-            ratio.append(o.Fx_contact / (params.mu * o.Fz_contact))
+            y = m.grid.y
+            v_s = V + y[2] - m.ring.effective_radius(o.Fz_contact) * y[5]
+            law = [friction_coefficient(params.mu, params.mu_kinetic_ratio, params.mu_decay_speed,
+                                        params.mu_load_slope, params.F_z0, o.Fz_contact, v).mu for v in (v_s, 0.0)]
+            ratio.append(o.Fx_contact / (law[0] * o.Fz_contact))
+            static.append(o.Fx_contact / (law[1] * o.Fz_contact))
         ratio = np.array(ratio)
-        assert np.all(sign * ratio <= 1.0 + 1e-12)
+        assert np.all(sign * np.array(static) <= 1.0 + 1e-12)     # never beyond the static limit
         assert np.all(np.abs(ratio[-100:] - sign) < 1e-12)
         assert abs(params.R * o.omega - V) / V > 0.5           # the wheel spins up (or locks)
         if T < 0:

@@ -3,6 +3,9 @@
 ``data/contact_reference.json`` holds the results of :func:`sequence` computed with the pre-port numpy/LAPACK
 solver (main at e2360b2 -- the physics with the centrifugal hoop tension -- plus the random road of 7d8c00f): flat-road solves warm-started along a deflection sweep, cold and warm solves of a
 rolling ring, a cleat rolling through the footprint on a drum, a seeded rough road and a rotating run-out.
+Regenerated from the compiled solve for issue 24 (the Coulomb limit of the tread shear moved from the tread's
+frame to the road's, ``physics/tread.py``; before that change the compiled solve reproduced the numpy values to
+1e-9), so from then on it is a change detector of the compiled solve.
 The compiled solve must reproduce them to 1e-9 (forces relative to the vertical force, displacements relative
 to their largest value), with the same contact sets.
 Regenerate only deliberately: ``python tests/physics/test_contact_reference.py OUT.json``.

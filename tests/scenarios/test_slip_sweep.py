@@ -1,10 +1,14 @@
 """Scenario slip_sweep: the slip-controlled rig against the brush model's closed forms."""
 
+import math
+
 import pytest
 from validation_runs import run_cli_fmu, run_python, same_numbers, shortened
 
 from tire_fmu.models.config import ModelConfig
 from tire_fmu.models.coupled import CoupledTireModel
+from tire_fmu.models.rolling_radius import law, rolling_radius_law
+from tire_fmu.physics.friction import friction_coefficient
 from tire_fmu.physics.longitudinal import friction_limit
 from tire_fmu.scenarios import load_scenario
 from tire_fmu.scenarios.schema import ScenarioError
@@ -39,18 +43,33 @@ def test_the_controller_holds_the_slip_and_the_load(runs):
         assert row[2] == pytest.approx(free, abs=0.01)
 
 
-def test_full_sliding_transmits_mu_Fz(runs):
+def _mu(params, Fz, v_s):
+    return friction_coefficient(params.mu, params.mu_kinetic_ratio, params.mu_decay_speed, params.mu_load_slope,
+                                params.F_z0, Fz, v_s)
+
+
+def test_full_sliding_transmits_the_friction_law(runs, params):
     # brush model (physics/longitudinal.py): from kappa_sl = 3 F_max / C_x ~ 0.15 on, |F_cx + F_slip| = mu F_z
-    # exactly; the window means reach it to 3e-12 relative (measured)
+    # exactly, with mu(F_z, v_s) of the friction law (physics/friction.py) at the slip velocity
+    # v_s = V - R_e(F_z) omega of the brush (models/rolling_radius.py), omega = V (1 + kappa) / R_e,measured
     py, _ = runs
-    for L, row, peak in zip(py["loads_N"], py["Fx_N"], py["Fx_peak_N"]):
-        assert row[0] == pytest.approx(-py["mu"] * L, rel=1e-9) and row[-1] == pytest.approx(py["mu"] * L, rel=1e-9)
-        assert peak == pytest.approx(py["mu"] * L, rel=1e-9)
+    V = py["speed_kmh"] / 3.6
+    coeffs = rolling_radius_law(params)
+    for L, row, kap, Fz, R_m in zip(py["loads_N"], py["Fx_N"], py["slip_ratio_measured"], py["Fz_N"],
+                                    py["effective_rolling_radius_m"]):
+        for i in (0, -1):
+            v_s = V - law(Fz[i], *coeffs) * V * (1.0 + kap[i]) / R_m
+            assert abs(row[i]) == pytest.approx(_mu(params, Fz[i], v_s).mu * Fz[i], rel=1e-6)
+    # the peak lies inside the grid and the locked wheel (kappa = -1, omega = 0: v_s = V) transmits mu(F_z, V) F_z
+    for L, locked, ratio in zip(py["loads_N"], py["Fx_locked_N"], py["Fx_locked_over_peak"]):
+        assert abs(locked) == pytest.approx(_mu(params, L, V).mu * L, rel=1e-4)
+        assert 0.6 < ratio < 0.9                  # the field's range (issue 24); MF 6.1: 0.71-0.72
 
 
 def test_slip_stiffness_is_the_brush_closed_form(runs, params):
     # at free rolling the brush state is F_s0 = C_x kappa'_0; dF/dF_s = (1 - |z_0|)^2 (z_0 = F_s0 / 3 F_max) and
-    # dkappa'/dkappa = R / R_e (kappa' in the belt radius R, kappa in R_e), so dF_x/dkappa = C_x R / R_e (1 - |z_0|)^2
+    # dkappa'/dkappa = R_e(F_z) / R_e,measured (kappa' in the brush's R_e(F_z), kappa in the measured free-rolling
+    # R_e), so dF_x/dkappa = C_x R_e(F_z) / R_e,measured (1 - |z_0|)^2 (plus the friction law's sliding-speed term)
     # with C_x = k_tx 2 a^2 (Eq. 3.107).  Measured: -1.3e-6 at 2 kN, -2.6e-6 at 6 kN (Richardson from +-2.5e-4,
     # +-5e-4 keeps the brush state on one side of F_s = 0, where F_max = mu F_z - sgn(F_s) F_cx jumps)
     py, _ = runs
@@ -60,8 +79,14 @@ def test_slip_stiffness_is_the_brush_closed_form(runs, params):
         model.initialise(axle_z=model.axle_height_for_load(load, V), speed=V)
         y, c = model.grid.y, model.grid.contact
         C_x = params.k_tx * 2.0 * (0.5 * c.length) ** 2
-        z0 = abs(y[8]) / (3.0 * friction_limit(params.mu, c.Fz, y[8], y[7])[0])
-        assert C == pytest.approx(C_x * params.R / R_e * (1.0 - z0) ** 2, rel=2e-5)
+        # the brush slip's R_e(F_z) (models/rolling_radius.py) and mu(F_z, v_s) at the free-rolling slip velocity
+        R_law = model.ring.effective_radius(c.Fz)
+        v0 = V - R_law * y[5]
+        m = _mu(params, c.Fz, v0)
+        z0 = abs(y[8]) / (3.0 * friction_limit(m.mu, c.Fz, y[8], y[7])[0])
+        # dF/dkappa = dF/dF_s C_x dkappa'/dkappa + dF/dF_max F_z dmu/dv_s dv_s/dkappa, dv_s/dkappa = -V R_law / R_e
+        sliding_term = math.copysign(1.0, y[8]) * z0 ** 2 * (3.0 - 2.0 * z0) * c.Fz * m.dv * (-V * R_law / R_e)
+        assert C == pytest.approx(C_x * R_law / R_e * (1.0 - z0) ** 2 + sliding_term, rel=2e-5)
     # C_x / F_z of the default k_tx: 20 at 4 kN by construction (parameters/sets.py), 16.8 at 2 kN, 22.4 at 6 kN
     assert py["slip_stiffness_per_load"][0] < 20.0 < py["slip_stiffness_per_load"][1]
 

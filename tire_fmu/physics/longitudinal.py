@@ -19,8 +19,9 @@ is F_lin (1 - |z| + z^2 / 3): F -> C_x kappa for small slip (relative error |z|)
 |z| = 1 on (full sliding, kappa_sl = 3 F_max / C_x).  Interpretation: Pacejka writes it in the theoretical
 slip sigma_x = -V_sx / V_r; the relaxation equation (3.105) with |V_r| the road speed, as the model had it,
 produces kappa = -V_sx / V; the two agree to O(kappa^2), so the small-slip limit and the saturation are
-those of the brush model.  The friction coefficient is the tread's ``mu`` (the same Coulomb limit as the
-tread shear of :mod:`.tread`), and the friction budget is shared with the nominal force F_cx of the flexible
+those of the brush model.  The friction coefficient is the friction law mu(F_z, v_s) of :mod:`.friction`
+(issue 24: static -> kinetic with the sliding speed, falling with the load; the caller forms it and passes it
+in as ``mu``), and the friction budget is shared with the nominal force F_cx of the flexible
 ring (Eq. 3.104), which is tread shear of the same footprint: F_max = mu F_z - sgn(F_lin) F_cx, so that
 |F_cx + F| -> mu F_z at large slip.
 
