@@ -55,17 +55,17 @@ VALUES = {'ring3d.frequencies_n0_5_at_rest_Hz': {'in_plane_1': [30.0847424196419
           'ring3d.in_plane_n0_at_80kmh_Hz': 30.081547246053955,
           'ring3d.in_plane_n2_split_pair_80kmh_Hz': [46.94795484805153, 73.47038771915857],
           'lsu_uq.pcm_indep_condition_number': 721.2178785674276,
-          'cleat.cleat_peaks_set_spectrum_peaks_Hz': {'cleat_0p4LI_30kmh': [91.97998046875, 28.99169921875],
-                                                      'cleat_0p4LI_60kmh': [92.22412109375, 29.4189453125],
-                                                      'cleat_0p4LI_90kmh': [92.28515625, 53.52783203125],
-                                                      'cleat_0p8LI_30kmh': [92.28515625, 30.94482421875],
-                                                      'cleat_1p2LI_30kmh': [92.59033203125, 31.92138671875]},
-          'lsu_uq.rfv_by_amplitude_law_N': {'uniform': {'RFV_N': 43.098631724938514, 'RFV1H_N': 37.09140819003887},
-                                            'inverse_order': {'RFV_N': 54.72309904383428, 'RFV1H_N': 37.09484428805548},
-                                            'inverse_order_squared': {'RFV_N': 66.28899997177587,
-                                                                      'RFV1H_N': 37.10235003232885}},
-          'coupled.rolling_resistance_coefficient': {'flat_4kN': 0.010227624583889044,
-                                                     'viscous_drum_0p8LI': 0.0030805877106016995}}
+          'cleat.cleat_peaks_set_spectrum_peaks_Hz': {'cleat_0p4LI_30kmh': [91.97998046875, 29.1748046875],
+                                                      'cleat_0p4LI_60kmh': [92.22412109375, 29.23583984375],
+                                                      'cleat_0p4LI_90kmh': [92.28515625, 51.6357421875],
+                                                      'cleat_0p8LI_30kmh': [92.28515625, 31.1279296875],
+                                                      'cleat_1p2LI_30kmh': [92.59033203125, 32.1044921875]},
+          'lsu_uq.rfv_by_amplitude_law_N': {'uniform': {'RFV_N': 43.12060643324821, 'RFV1H_N': 37.237199923777126},
+                                            'inverse_order': {'RFV_N': 54.72086098566524, 'RFV1H_N': 37.377902879207504},
+                                            'inverse_order_squared': {'RFV_N': 66.27083905184827,
+                                                                      'RFV1H_N': 37.31047133261813}},
+          'coupled.rolling_resistance_coefficient': {'flat_4kN': 0.010245641482620369,
+                                                     'viscous_drum_0p8LI': 0.003079050645521446}}
 # END VALUES
 
 

@@ -12,7 +12,8 @@ def test_low_speed_cleat_without_a_static_window_is_refused(tmp_path):
     # at 3 km/h the 10 mm cleat is touched 114 mm (0.136 s) ahead of its arrival below the axle: with the
     # default arrival_s = 0.05 s the run starts on the cleat; before the fix it reported 2778 N for the 2471 N load
     path = shortened("cleat_0p4LI_30kmh", tmp_path, SLOW)
-    with pytest.raises(ScenarioError, match=r"arrival_s = 0.05 s leaves no static window at 3 km/h.*arrival_s >= 0\.14"):
+    with pytest.raises(ScenarioError,
+                       match=r"arrival_s = 0.05 s leaves no static window at 3 km/h.*arrival_s >= 0\.14"):
         run_python(path, tmp_path / "out")
 
 

@@ -25,9 +25,10 @@ def test_fmu_run_writes_the_issue_keys_and_agrees_with_python(runs):
     assert fmu["speeds_kmh"] == [0.0, 120.0] and fmu["effective_rolling_radius_m"][0] is None   # V / omega at rest
 
 
-def test_effective_rolling_radius_is_the_belt_radius_less_the_steady_slip(runs, params):
-    # modelling choice 3: R_e = R; free rolling turns at omega = V (1 + kappa') / R with the steady slip
-    # kappa' = F_s / C_x of the brush state (rigid_ring._steady_slip), so V / omega = R / (1 + F_s / C_x) exactly
+def test_effective_rolling_radius_is_the_footprint_law_less_the_steady_slip(runs, params):
+    # modelling choice 3 (issue 24): the brush slips with R_e(F_z) of the footprint's kinematics; free rolling turns
+    # at omega = V (1 + kappa') / R_e(F_z) with the steady slip kappa' = F_s / C_x of the brush state
+    # (rigid_ring._steady_slip), so V / omega = R_e(F_z) / (1 + F_s / C_x) exactly
     py, _ = runs
     V = py["load_sweep_speed_kmh"] / 3.6
     for load, R_e, R_l in zip(py["load_sweep_loads_N"], py["load_sweep_effective_rolling_radius_m"],
@@ -36,9 +37,10 @@ def test_effective_rolling_radius_is_the_belt_radius_less_the_steady_slip(runs, 
         model.initialise(axle_z=R_l, speed=V)           # flat road: the loaded radius is the axle height
         F_s, c = model.grid.y[8], model.grid.contact
         C_x = params.k_tx * 2.0 * (0.5 * c.length) ** 2  # Eq. (3.107)
-        assert R_e == pytest.approx(params.R / (1.0 + F_s / C_x), rel=1e-12)
-        assert abs(R_e - params.R) < 5e-4                # the slip moves R_e by < 0.5 mm (measured 0.25-0.37 mm)
-    # nearly load-independent, as for a steel-belted radial: 2 -> 7 kN moves R_e by 0.12 mm (measured) while the
+        R_law = model.ring.effective_radius(c.Fz)
+        assert R_e == pytest.approx(R_law / (1.0 + F_s / C_x), rel=1e-12)
+        assert abs(R_e - R_law) < 5e-4                   # the slip moves R_e by < 0.5 mm (measured 0.26-0.38 mm)
+    # nearly load-independent, as for a steel-belted radial: 2 -> 7 kN moves R_e by 0.08 mm (measured) while the
     # loaded radius drops 22 mm; the MF-Tyre 6.1 reference law drops 3.1 mm
     assert abs(py["effective_rolling_radius_drop_mm"]) < 0.01 * py["loaded_radius_drop_mm"]
     assert 0.05 * py["loaded_radius_drop_mm"] < py["reference_effective_rolling_radius_drop_mm"] < 0.2 * py[

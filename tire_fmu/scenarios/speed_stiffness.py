@@ -11,9 +11,9 @@ at each speed):
   balanced by the convective inertia of the belt flowing through the standing deformation, so the model's
   stiffness barely changes with speed (see the README's "Validation scenarios").
 - **load sweep** at one speed (2-7 kN at 60 km/h): R_e beside the loaded radius.  The model's rolling
-  radius is the belt's, R_e = R (modelling choice 3 of :mod:`tire_fmu.models.coupled`: an inextensible
-  belt keeps its arc length, so the tread in the flat part of the footprint moves at R omega); the measured
-  V / omega differs from R only by the steady slip that balances the rolling moments (a few 0.1 mm).  For
+  radius is the footprint's kinematic R_e(F_z) (modelling choice 3 of :mod:`tire_fmu.models.coupled`,
+  :mod:`tire_fmu.models.rolling_radius`, issue 24); the measured V / omega differs from it only by the steady
+  slip that balances the rolling moments (a few 0.1 mm).  For
   comparison the summary carries a radial-tire reference: the effective-rolling-radius law of MF-Tyre 6.1
   (Besselink, Schmeitz, Pacejka, "An improved Magic Formula/Swift tyre model that can handle inflation
   pressure changes", Vehicle System Dynamics 48 (2010), Eq. 7; Pacejka, Tire and Vehicle Dynamics,
@@ -132,7 +132,7 @@ def run(spec: dict, out_dir: Path, name: str, backend: str = "fmu") -> dict:
         "parameter_set": settings["parameter_set"],
         "load_N": rig["load_N"],
         "free_radius_m": R0,
-        # modelling choice 3 of models/coupled.py: the model rolls on its belt, R_e = R (ring mean radius)
+        # the ring mean radius R (the contact's and the lever's radius, modelling choice 3 of models/coupled.py)
         "ring_radius_m": load_parameter_set(settings["parameter_set"]).R,
         "speeds_kmh": speeds,
         "axle_height_m": [s.axle_z for s in states],
@@ -197,7 +197,7 @@ def _plot(path, s):
     if moving:
         a2.plot([x for x, _ in moving], [r * 1e3 for _, r in moving], "ko-", label="R_e = V / omega")
     a2.axhline(s["free_radius_m"] * 1e3, color="0.5", ls=":", label="free radius")
-    a2.axhline(s["ring_radius_m"] * 1e3, color="r", ls="--", lw=0.8, label="belt radius R (model's R_e)")
+    a2.axhline(s["ring_radius_m"] * 1e3, color="r", ls="--", lw=0.8, label="belt radius R")
     a2.set_xlabel("speed [km/h]")
     a2.set_ylabel("radius [mm]")
     a2.set_title("Effective rolling radius against speed")
@@ -209,7 +209,7 @@ def _plot(path, s):
     a3.plot(L, np.array(s["load_sweep_reference_effective_rolling_radius_m"]) * 1e3, "g^--",
             label="radial-tire reference (MF 6.1 law)")
     a3.axhline(s["free_radius_m"] * 1e3, color="0.5", ls=":", label="free radius")
-    a3.axhline(s["ring_radius_m"] * 1e3, color="r", ls="--", lw=0.8, label="belt radius R (model's R_e)")
+    a3.axhline(s["ring_radius_m"] * 1e3, color="r", ls="--", lw=0.8, label="belt radius R")
     a3.set_xlabel("load [kN]")
     a3.set_ylabel("radius [mm]")
     a3.set_title(f"Radii against load at {s['load_sweep_speed_kmh']:g} km/h")
