@@ -1,7 +1,11 @@
 """Scenario cornering (issue 22): the slip-angle sweep through the FMU against the field figures and the brush."""
 
+import math
+
 import pytest
 from validation_runs import run_cli_fmu, run_python, same_numbers, shortened
+
+from tire_fmu.physics.friction import friction_coefficient
 
 EDITS = {"slip_angles_deg = [1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 8.0, 10.0, 12.0, 15.0]": "slip_angles_deg = [2.0, 15.0]",
          "hold_s = 0.3": "hold_s = 0.15"}
@@ -23,7 +27,7 @@ def test_fmu_run_writes_the_issue_keys_and_agrees_with_python(runs):
     assert all(len(fmu[k]) == 3 and all(len(row) == 2 for row in fmu[k]) for k in ("Fy_N", "Mz_Nm", "Mx_Nm"))
 
 
-def test_cornering_stiffness_trail_and_peak_against_the_field(runs):
+def test_cornering_stiffness_trail_and_peak_against_the_field(runs, params):
     """C_Falpha / F_z within the field's 12-20 /rad (measured 16.6 / 17.5 / 16.6 at 2 / 4 / 6 kN: the brush's
     2 c_py a^2 grows with a^2 ~ F_z, so C_Falpha / F_z does not fall with load as a field tire's does); the trail a
     few cm and growing with the contact length; |F_y| <= mu F_z at 15 deg (reached within 1 %)."""
@@ -38,7 +42,13 @@ def test_cornering_stiffness_trail_and_peak_against_the_field(runs):
         # sits at project_kernel's clip 3 mu F_z (the leading nodes stay adhesive, so rhs_kernel's full-sliding hold
         # does not apply), and the implicit step hands its clipped rate on to the belt (measured 2002.2 N against
         # mu F_z = 2000.0 N at 2 kN, 15 deg; README, "Not yet there")
-        assert 0.98 * py["mu"] * Fz[-1] < abs(Fy[-1]) <= py["mu"] * Fz[-1] * (1 + 5e-3)
+        # mu: the friction law shared with the longitudinal brush (issue 24, physics/friction.py) at the sliding speed
+        # V tan(alpha) of the wheel (its kappa V ~ 0.02 m/s of free rolling adds < 1e-4 in quadrature); measured
+        # 1620.9 N against mu F_z = 1620.6 N at 2 kN, 15 deg
+        V = py["speed_kmh"] / 3.6
+        mu = friction_coefficient(py["mu"], params.mu_kinetic_ratio, params.mu_decay_speed, params.mu_load_slope,
+                                  params.F_z0, Fz[-1], V * math.tan(math.radians(py["slip_angle_deg"][-1]))).mu
+        assert 0.98 * mu * Fz[-1] < abs(Fy[-1]) <= mu * Fz[-1] * (1 + 5e-3)
     assert py["pneumatic_trail_m"] == sorted(py["pneumatic_trail_m"])
 
 

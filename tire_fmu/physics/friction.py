@@ -12,15 +12,16 @@ lateral / combined brush of :mod:`.out_of_plane`, which share one friction budge
   PDX2 / PDX1 with its dfz, Pacejka, Tire and Vehicle Dynamics, 3rd ed. 2012, Sec. 4.3.2);
 - ``F_z0`` [N]: the nominal load (``F_z0``; MF 6.1's FNOMIN).
 
-Sources and choices.  The exponential static-to-kinetic (Stribeck) curve is the steady-state friction function
-g(v) of the LuGre tire model (Canudas-de-Wit, Tsiotras, Velenis, Basset, Gissinger, "Dynamic friction models for
-road/tire longitudinal interaction", Vehicle System Dynamics 39 (2003), with the exponent 1); the brush model
-with a friction coefficient that falls with the sliding speed is Pacejka's (3rd ed., Ch. 3, brush model).  The load term is MF 6.1's mu_x = PDX1 + PDX2 dfz written relative to mu_0.  The
-load factor is floored at :data:`MIN_LOAD_FACTOR` so that no load makes mu negative.  The sliding speed v_s is the
-slip velocity of the contact (the belt surface relative to the road), the speed at which the sliding part of the
-footprint slides (brush model, Pacejka Ch. 3); it is a choice for the partly sliding footprint, where only the rear part
-slides.  Defaults of the 205/55R16 sets: see ``tire_fmu/parameters/sets.py`` (:data:`~tire_fmu.parameters.sets.
-OPTIONAL_DEFAULTS`) and README, "In-plane realism: rolling radius and friction".
+Sources and choices. The exponential static-to-kinetic (Stribeck) curve is the steady-state friction function g(v)
+of the LuGre tire model (Canudas-de-Wit, Tsiotras, Velenis, Basset, Gissinger, "Dynamic friction models for
+road/tire longitudinal interaction", Vehicle System Dynamics 39 (2003), with the exponent 1); the brush model with
+a friction coefficient that falls with the sliding speed is Pacejka's (3rd ed., Ch. 3, brush model). The load term
+is MF 6.1's mu_x = PDX1 + PDX2 dfz written relative to mu_0. The load factor is floored at :data:`MIN_LOAD_FACTOR`
+so that no load makes mu negative. The sliding speed v_s is the slip velocity of the contact (the belt surface
+relative to the road), the speed at which the sliding part of the footprint slides (brush model, Pacejka Ch. 3); it
+is a choice for the partly sliding footprint, where only the rear part slides. Defaults of the 205/55R16 sets: see
+``tire_fmu/parameters/sets.py`` (:data:`~tire_fmu.parameters.sets.OPTIONAL_DEFAULTS`) and README, "In-plane
+realism: rolling radius and friction".
 
 r_k = 1 and c_Fz = 0 give mu = mu_0: the constant friction of the thesis's model extension, bit for bit.
 """

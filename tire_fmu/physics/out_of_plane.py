@@ -461,7 +461,8 @@ def rhs_kernel(y, u, x, fz, fx0, pv, f, J, fo):
 
 @kernel
 def friction_of(pv, Fz, v_s):
-    """The friction coefficient mu(F_z, v_s) of the law (:func:`tire_fmu.physics.friction.mu_kernel`) with pv's parameters."""
+    """The friction coefficient mu(F_z, v_s) of the law (:func:`tire_fmu.physics.friction.mu_kernel`), pv's
+    parameters."""
     return mu_kernel(pv[P_MU], pv[P_MUK], pv[P_VMU], pv[P_MUFZ], pv[P_FZ0], Fz, v_s)[0]
 
 

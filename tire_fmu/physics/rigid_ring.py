@@ -166,7 +166,8 @@ class RigidRing:
                                               float(v_s)))
 
     def effective_radius(self, Fz: float) -> float:
-        """Effective rolling radius R_e(F_z) [m] of the brush slip at the load F_z [N] (:func:`rolling_radius_kernel`)."""
+        """Effective rolling radius R_e(F_z) [m] of the brush slip at the load F_z [N] (:func:`rolling_radius_kernel`).
+        """
         return rolling_radius_kernel(self.pv, float(Fz))[0]
 
     def parameter_vector(self) -> np.ndarray:
