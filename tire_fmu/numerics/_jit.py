@@ -42,8 +42,8 @@ import numba
 
 #: the files whose kernels call each other (relative to this folder); their joint hash keys the cache
 KERNEL_FILES = ("numerics/_jit.py", "roads/profiles.py", "physics/tread.py", "physics/contact_newton.py",
-                "physics/contact_kernel.py", "physics/longitudinal.py", "physics/rigid_ring.py", "physics/ring_step.py",
-                "physics/out_of_plane.py")
+                "physics/contact_kernel.py", "physics/longitudinal.py", "physics/friction.py", "physics/rigid_ring.py",
+                "physics/ring_step.py", "physics/out_of_plane.py")
 
 #: the package root: KERNEL_FILES are paths relative to it
 _ROOT = Path(__file__).resolve().parents[1]
