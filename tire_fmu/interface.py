@@ -249,14 +249,13 @@ CONFIG: dict[str, Variable] = {v.name: v for v in (
              "spin_speed input prescribes the rim spin and spin_torque is the tire's reaction torque)", SPIN_MODES),
 )}
 
-#: configuration entries added after the out-of-plane inputs and outputs (issue 22): in all_variables they follow
-#: every other variable, so that no value reference before them moves
 #: Variables of any kind added after the out-of-plane block, in the order they were introduced: in all_variables
 #: they follow every other variable, each after the one before it, so that no value reference moves when one is
 #: added.  Append a new variable (input, output, configuration or tire parameter) here.
 APPENDED = ("spin_mode",                                               # issue 22, spin mode
             "contact_point_x", "contact_point_y", "contact_point_z",   # issue 22, the contact point
-            *APPENDED_PARAMETERS)                                      # issue 24's tire parameters (parameters.sets)
+            *APPENDED_PARAMETERS)                                      # issue 24's tire parameters (parameters.sets:
+                                                                       # damping, pressure, imbalance, friction law)
 
 #: The configuration entries that configure the model itself (all of CONFIG but the parameter-set choice).
 MODEL_CONFIG_NAMES = tuple(name for name in CONFIG if name != "parameter_set")

@@ -131,6 +131,7 @@ from scipy.optimize import root
 
 from ..parameters.out_of_plane import OutOfPlaneParameters
 from ..numerics._jit import LAPACK_GESV, LAPACK_INT, inline_kernel, kernel
+from .friction import mu_kernel
 from .contact_kernel import (OUT_PS as _OUT_PS, RESULT_FZ as _RES_FZ, RESULT_LENGTH as _RES_LEN,
                              RESULT_NA as _RES_NA, RESULT_STATUS as _RES_STATUS, STATUS_SETTLED as _SETTLED)
 from .rigid_ring import C_FZ as _C_FZ, C_K as _C_K, C_LEN as _C_LEN, C_N as _C_N, F_S as _F_S, OMEGA_B as _OMEGA_B
@@ -145,9 +146,10 @@ Y_B, PSI_B, GAM_B, V_Y, R_B, P_B, F_A, F_PHI = range(8)
 N_STATES = 8
 
 #: Entries of the parameter vector (:meth:`OutOfPlaneRing.parameter_vector`).
+#: P_MUK .. P_FZ0: the friction law beyond mu (kinetic ratio, decay speed, load slope, nominal load; :mod:`.friction`).
 (P_MB, P_IBX, P_IBZ, P_IBY, P_KY, P_CY, P_KPSI, P_CPSI, P_KGAM, P_CGAM, P_CPY, P_CPX, P_W, P_MU, P_EPS, P_R0,
- P_TAIR) = range(17)
-N_PARAMS = 17
+ P_TAIR, P_MUK, P_VMU, P_MUFZ, P_FZ0) = range(21)
+N_PARAMS = 21
 
 #: Entries of the input vector (:class:`WheelInputs` and the contact scalars).
 (U_V, U_VY, U_RA, U_PA, U_GA, U_OMEGA, U_KAPPA, U_RL, U_FZ, U_LEN, U_KZ, U_XC, U_DX) = range(13)
@@ -420,7 +422,11 @@ def rhs_kernel(y, u, x, fz, fx0, pv, f, J, fo):
     alpha, kappa_s, y_p, y_off, sgn, a = contact_slips_kernel(y, u, pv)
     if a > 0.0:
         d = np.zeros((4, N_DERIV))
-        footprint_kernel(x, fz, fx0, u[U_DX], u[U_XC], a, sgn, alpha, kappa_s, u[U_KAPPA], y_p, y_off, pv[P_MU],
+        # the friction law shared with the in-plane brush (issue 24, :mod:`.friction`) at the combined sliding speed
+        # of the wheel's kinematic slips, sqrt((kappa V)^2 + V_y^2) (the combined-slip brush of Pacejka 3rd ed. Ch. 3
+        # slides at one speed): inputs only, so J stays exact
+        mu = friction_of(pv, Fz, math.hypot(u[U_KAPPA] * u[U_V], u[U_VY]))
+        footprint_kernel(x, fz, fx0, u[U_DX], u[U_XC], a, sgn, alpha, kappa_s, u[U_KAPPA], y_p, y_off, mu,
                          pv[P_CPY], pv[P_CPX], pv[P_W], fo, d)
         # chain rule to the state: alpha' <- F_a, kappa_s' <- F_phi, y_p and y_off <- gamma_b
         dA = 1.0 / (2.0 * pv[P_CPY] * a * a)
@@ -457,9 +463,17 @@ def rhs_kernel(y, u, x, fz, fx0, pv, f, J, fo):
 
 
 @kernel
+def friction_of(pv, Fz, v_s):
+    """The friction coefficient mu(F_z, v_s) of the law (:func:`tire_fmu.physics.friction.mu_kernel`), pv's
+    parameters."""
+    return mu_kernel(pv[P_MU], pv[P_MUK], pv[P_VMU], pv[P_MUFZ], pv[P_FZ0], Fz, v_s)[0]
+
+
+@kernel
 def project_kernel(y, Fz, mu, bound_a):
     """Clip |F_a| <= bound_a (:func:`sliding_bound_kernel`) and |F_phi| <= 3 mu F_z in place (the sliding boundary
-    of the brush, as the in-plane F_s)."""
+    of the brush, as the in-plane F_s); mu: the static friction coefficient at F_z (:func:`friction_of` at v_s = 0,
+    the law's largest)."""
     bound = 3.0 * mu * max(Fz, 0.0)
     if abs(y[F_A]) > bound_a:
         y[F_A] = math.copysign(bound_a, y[F_A])
@@ -481,14 +495,15 @@ def sliding_bound_kernel(x, fz, u, pv):
     less steeply at the leading edge, and held its front elements adhesive: |F_y(15 deg)| was 0.977 mu F_z at
     6 kN (2 kN: 1.000)."""
     a = 0.5 * u[U_LEN]
-    bound = 3.0 * pv[P_MU] * max(u[U_FZ], 0.0)
+    mu = friction_of(pv, u[U_FZ], 0.0)               # the law's static value at the load: its largest
+    bound = 3.0 * mu * max(u[U_FZ], 0.0)
     if a <= 0.0 or u[U_DX] <= 0.0:
         return bound
     sgn = -1.0 if u[U_V] < 0.0 else 1.0
     for i in range(x.shape[0]):
         xi = a + sgn * (u[U_XC] - x[i])
         if xi > 0.0 and fz[i] > 0.0:
-            bound = max(bound, 4.0 * a * a * pv[P_MU] * fz[i] / (u[U_DX] * xi))
+            bound = max(bound, 4.0 * a * a * mu * fz[i] / (u[U_DX] * xi))
     return bound
 
 
@@ -679,7 +694,7 @@ def layer_step_kernel(y, u, x, fz, fx0, pv, dt, h_max, fo):
             return info
         for i in range(N_STATES):
             y[i] += b[i]
-        project_kernel(y, u[U_FZ], pv[P_MU], bound_a)
+        project_kernel(y, u[U_FZ], friction_of(pv, u[U_FZ], 0.0), bound_a)
     return 0
 
 
@@ -843,7 +858,8 @@ class OutOfPlaneRing:
         """The parameters as the kernels take them (:data:`P_MB` ...), shape (:data:`N_PARAMS`,)."""
         p = self.params
         return np.array([p.m_b, p.I_bx, p.I_bz, p.I_by, p.K_y, p.C_y, p.K_psi, p.C_psi, p.K_gamma, p.C_gamma,
-                         p.c_py, p.c_px, p.w_tread, p.mu, p.eps_gamma, p.R_0, self.airborne_time], dtype=float)
+                         p.c_py, p.c_px, p.w_tread, p.mu, p.eps_gamma, p.R_0, self.airborne_time, *p.friction_law],
+                        dtype=float)
 
     @staticmethod
     def input_vector(w: WheelInputs, fp: Footprint | None) -> np.ndarray:
@@ -879,7 +895,7 @@ class OutOfPlaneRing:
         """Clip the lagged brush forces in place (:func:`project_kernel`, :func:`sliding_bound_kernel`) and return y."""
         u = self.input_vector(w, fp)
         x, fz, _ = self._arrays(fp)
-        project_kernel(y, u[U_FZ], self.params.mu, sliding_bound_kernel(x, fz, u, self.pv))
+        project_kernel(y, u[U_FZ], friction_of(self.pv, u[U_FZ], 0.0), sliding_bound_kernel(x, fz, u, self.pv))
         return y
 
     def steady_state(self, w: WheelInputs, fp: Footprint, y0: np.ndarray | None = None) -> np.ndarray:
