@@ -161,3 +161,11 @@ def test_fmu_parameter_set_string_takes_a_tir_path(tmp_path):
             for ps in (str(path), "thesis_205_55R16_ga")]
     assert runs[0]["Fz"][-1] == pytest.approx(4000.0, rel=1e-3)
     assert (runs[0]["Fz"] == runs[1]["Fz"]).all() and (runs[0]["Fx"] == runs[1]["Fx"]).all()
+
+
+def test_every_parameter_unit_has_its_dimensions():
+    """A .tir file converts every ring parameter by its unit's dimensions: a parameter added with a unit the reader
+    does not know (issue 24's kg.m and rad did) would fail to export."""
+    from tire_fmu.parameters import PARAMETER_SPECS
+    from tire_fmu.parameters.tir import DIMENSIONS
+    assert {s.unit for s in PARAMETER_SPECS.values()} <= set(DIMENSIONS)

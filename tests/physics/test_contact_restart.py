@@ -36,11 +36,15 @@ def solver_with_warm_start() -> ContactSolver:
     return solver
 
 
-def test_failed_warm_start_is_solved_from_the_undeformed_ring():
+def test_the_recorded_warm_start_solves_to_the_continuations_solution():
+    """Before the cold restart this solve raised ContactError.  Since the Coulomb limit is applied in the road frame
+    (issue 24: the friction cone turned by the tread tilt) Newton converges from this warm start itself (measured:
+    no restart, the same 28-node solution); with the tread-frame cone it needed the restart.  Either way the solve
+    must reach the continuation's solution."""
     solver = solver_with_warm_start()
     band = solver.band_of(int(DATA["m"]))
     na = solver.solve_band(float(DATA["R_l"]), band, DATA["z_band"][-1])
-    assert solver.cold_restarts == 1                   # the warm start failed (before the fix: ContactError)
+    assert solver.cold_restarts <= 1
     Fz, Fx, My, length, n = solver.forces()
     assert n == na == 28 and Fz > 0
     # a second route to the same solution: continuation from the same warm start in 16 road steps of 0.52 mm, each

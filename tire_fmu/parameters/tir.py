@@ -70,6 +70,7 @@ DIMENSIONS: dict[str, tuple[int, int, int, int, int, int]] = {
     "N/m": (-1, 1, 0, 0, 0, 0), "kg": (0, 0, 0, 1, 0, 0), "kg.m2": (2, 0, 0, 1, 0, 0),
     "N.m/rad": (1, 1, -1, 0, 0, 0), "N.s/m": (-1, 1, 0, 0, 1, 0), "N.m.s/rad": (1, 1, -1, 0, 1, 0),
     "N": (0, 1, 0, 0, 0, 0), "m/s": (1, 0, 0, 0, -1, 0), "Hz": (0, 0, 0, 0, -1, 0),
+    "kg.m": (1, 0, 0, 1, 0, 0), "rad": (0, 0, 1, 0, 0, 0),          # issue 24: the imbalance m e and its angle
 }
 _QUANTITIES = ("length", "force", "angle", "mass", "time", "pressure")
 

@@ -475,6 +475,22 @@ def _tread_rows(J, pv, dFx_dz, dFv, R_s, dF_cx, dF_s):
 
 
 @kernel
+def _lag_rows(J, hold, n, rate, C_tx, dv_dz, R_s, t_air):
+    """Rows 7 and 8 of J (the lagged tread forces F_cx, F_s, Eq. 3.105 form): held on the sliding boundary, in
+    contact (the slip velocity's dependence on belt height dv_dz, velocity and spin through R_s), or airborne."""
+    if hold:
+        J[7, 7] = -rate
+    elif n != 0.0:
+        J[7, 7] = -rate
+        J[8, 1] = -C_tx * dv_dz
+        J[8, 2] = -C_tx
+        J[8, 5] = C_tx * R_s
+        J[8, 8] = -rate
+    else:
+        J[7, 7] = J[8, 8] = -1.0 / t_air
+
+
+@kernel
 def ring_rhs_kernel(y, vxa, vza, vroad, psi, V, T, c, pv, f, J):
     """f(y) = dy/dt and df/dy of Eqs. (3.110)-(3.114) with the longitudinal terms (compiled, GIL released).
 
@@ -539,16 +555,7 @@ def ring_rhs_kernel(y, vxa, vza, vroad, psi, V, T, c, pv, f, J):
     J[3, 0] = -c_bz * wa / mb
     J[3, 1] = (-k_bz + K) / mb             # K = dFz/dR_l < 0: the contact adds stiffness
     J[3, 6] = -c_bz * dx / mb
-    if hold:
-        J[7, 7] = -rate
-    elif n != 0.0:
-        J[7, 7] = -rate
-        J[8, 1] = -C_tx * dv_dz
-        J[8, 2] = -C_tx
-        J[8, 5] = C_tx * R_s
-        J[8, 8] = -rate
-    else:
-        J[7, 7] = J[8, 8] = -1.0 / t_air
+    _lag_rows(J, hold, n, rate, C_tx, dv_dz, R_s, t_air)
     if has_rr:
         J[5, 1] += rr_dFz * K / I_by
         J[5, 5] += rr_domega / I_by
