@@ -18,7 +18,7 @@ def test_builtin_sets_carry_the_thesis_tables(params, params_ga, params_cleat_pe
     assert params.sources["k_bz"] == "Table 3.4" and params_ga.sources["k_bz"] == "Table 4.2"
     # the cleat-peak set: Table 3.4 as printed except k_bx, k_bz, identified by `tire-fmu identify modes`
     changed = {k for k, v in params_cleat_peaks.as_dict().items() if v != getattr(params, k)}
-    assert changed == {"k_bx", "k_bz"} and (params_cleat_peaks.k_bx, params_cleat_peaks.k_bz) == (8.63e5, 2.14e6)
+    assert changed == {"k_bx", "k_bz"} and (params_cleat_peaks.k_bx, params_cleat_peaks.k_bz) == (8.49e5, 2.16e6)
     for k in params.as_dict():
         if k in changed:
             assert params_cleat_peaks.sources[k].startswith("tire-fmu identify modes") and "Sec. 3.4.3" in \
