@@ -8,6 +8,7 @@ from __future__ import annotations
 
 from ..interface import CONFIG, parameter_variables
 from ..parameters import PARAMETER_SPECS
+from ..simulation.cosim import DEFAULT_VEHICLE
 from . import schema as sc
 
 #: The largest static load of a scenario [N] (the static search allows 70 mm of tire compression; the
@@ -52,3 +53,16 @@ def model_settings(exclude: tuple = ()) -> dict[str, sc.Key]:
     """Keys of every FMU parameter (tire parameters and configuration) with unit and range, for tables that
     pass model settings through (``[tire]`` of the quarter car, ``[settings]`` of the radial test)."""
     return sc.variable_keys({**parameter_variables(), **CONFIG}, exclude=exclude)
+
+
+def quarter_car() -> sc.Key:
+    """The ``[vehicle]`` table of the quarter-car kinds (masses, suspension, gravity; defaults of the QuarterCar FMU's
+    :data:`~tire_fmu.simulation.cosim.DEFAULT_VEHICLE`)."""
+    v = DEFAULT_VEHICLE
+    return sc.table("the quarter car", {
+        "m_s": sc.number("sprung mass", "kg", v["m_s"], gt=0.0, le=1e4),
+        "m_u": sc.number("unsprung mass", "kg", v["m_u"], gt=0.0, le=1e3),
+        "k_s": sc.number("suspension stiffness", "N/m", v["k_s"], gt=0.0, le=1e8),
+        "c_s": sc.number("suspension damping", "N.s/m", v["c_s"], ge=0.0, le=1e7),
+        "g": sc.number("gravitational acceleration", "m/s2", v["g"], gt=0.0, le=100.0),
+    })

@@ -12,22 +12,15 @@ from typing import Mapping
 
 import numpy as np
 
-from ..simulation.cosim import COUPLINGS, DEFAULT_VEHICLE, QC_SIGNALS, TIRE_SIGNALS, cosimulate
+from ..simulation.cosim import COUPLINGS, QC_SIGNALS, TIRE_SIGNALS, cosimulate
 from . import keys
 from . import schema as sc
 from .output import files_written, fmt, pyplot, round_sig, save_png, table_lines
 from .schema import ScenarioError
 
-_V = DEFAULT_VEHICLE
 SCHEMA = sc.scenario("quarter car over a cleat: the tire FMU co-simulated with the QuarterCar FMU", {
     "parameter_set": keys.parameter_set(),
-    "vehicle": sc.table("the quarter car", {
-        "m_s": sc.number("sprung mass", "kg", _V["m_s"], gt=0.0, le=1e4),
-        "m_u": sc.number("unsprung mass", "kg", _V["m_u"], gt=0.0, le=1e3),
-        "k_s": sc.number("suspension stiffness", "N/m", _V["k_s"], gt=0.0, le=1e8),
-        "c_s": sc.number("suspension damping", "N.s/m", _V["c_s"], ge=0.0, le=1e7),
-        "g": sc.number("gravitational acceleration", "m/s2", _V["g"], gt=0.0, le=100.0),
-    }),
+    "vehicle": keys.quarter_car(),
     "tire": sc.table("TireRing FMU parameters (FMU variable names; road_profile is set from [cleat])",
                      keys.model_settings(exclude=("road_profile",))),
     "road": sc.table("the road", {"speed_kmh": sc.number("vehicle speed", "km/h", 40.0, gt=0.0, le=360.0)}),

@@ -26,21 +26,14 @@ import numpy as np
 
 from ..roads.crg import read_crg, resolve_crg_path
 from ..roads.profiles import profile_from_spec
-from ..simulation.cosim import COUPLINGS, DEFAULT_VEHICLE, QC_SIGNALS, TIRE_SIGNALS, cosimulate
+from ..simulation.cosim import COUPLINGS, QC_SIGNALS, TIRE_SIGNALS, cosimulate
 from . import keys
 from . import schema as sc
 from .output import files_written, fmt, pyplot, save_png, table_lines
 
-_V = DEFAULT_VEHICLE
 SCHEMA = sc.scenario("ride over a road of one's own: the tire FMU co-simulated with the QuarterCar FMU", {
     "parameter_set": keys.parameter_set(),
-    "vehicle": sc.table("the quarter car", {
-        "m_s": sc.number("sprung mass", "kg", _V["m_s"], gt=0.0, le=1e4),
-        "m_u": sc.number("unsprung mass", "kg", _V["m_u"], gt=0.0, le=1e3),
-        "k_s": sc.number("suspension stiffness", "N/m", _V["k_s"], gt=0.0, le=1e8),
-        "c_s": sc.number("suspension damping", "N.s/m", _V["c_s"], ge=0.0, le=1e7),
-        "g": sc.number("gravitational acceleration", "m/s2", _V["g"], gt=0.0, le=100.0),
-    }),
+    "vehicle": keys.quarter_car(),
     "tire": sc.table("TireRing FMU parameters (FMU variable names; road_profile is [road] profile)",
                      keys.model_settings(exclude=("road_profile",))),
     "road": sc.table("the road", {
