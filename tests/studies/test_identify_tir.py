@@ -101,13 +101,15 @@ def test_fit_to_the_mf61_example_is_a_least_squares_optimum_and_matches_the_fmu(
 
 def test_ring_slip_stiffness_is_the_slip_sweeps():
     """The fit's C_Fkappa route (the brush closed form at free rolling) against the slip sweep scenario's measured
-    figures for the identified set at 2 / 4 / 6 kN, 60 km/h (README, Validation scenarios: 33510 / 78831 / 134333 N,
-    Richardson from +-2.5e-4, +-5e-4 through the FMU; the two agree to 3e-6, so 2e-5 here covers the rounding)."""
+    figures for the identified set at 2 / 4 / 6 kN, 60 km/h (`tire-fmu run scenarios/slip_sweep.toml --backend
+    python`: 33467.6 / 78747.1 / 134113.9 N).  Before issue 24 the two agreed to 3e-6; the closed form leaves out the
+    friction law's slope d mu / d v_s (issue 24, physics/friction.py) at the free-rolling sliding speed, which moves
+    F_max with kappa: measured -3.0e-4 / +2e-5 / +3.3e-4, so 5e-4 here."""
     from tire_fmu.studies.identify.tir import slip_stiffness
 
     p = load_parameter_set()
-    for load, measured in ((2000.0, 33510.0), (4000.0, 78831.0), (6000.0, 134333.0)):
-        assert slip_stiffness(p, load, 60 / 3.6) == pytest.approx(measured, rel=2e-5)
+    for load, measured in ((2000.0, 33467.6), (4000.0, 78747.1), (6000.0, 134113.9)):
+        assert slip_stiffness(p, load, 60 / 3.6) == pytest.approx(measured, rel=5e-4)
 
 
 @pytest.mark.slow

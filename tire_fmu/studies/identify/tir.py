@@ -99,13 +99,15 @@ def ring_quantities(params: TireParameters, loads, speed: float, runner=None, ho
 
 def slip_stiffness(params: TireParameters, load: float, speed: float) -> float:
     """The ring's slip stiffness dF_x/dkappa [N] at free rolling, kappa relative to the free-rolling R_e
-    (module docstring): C_x R / R_e (1 - |z_0|)^2, C_x = k_tx 2 a^2 (Eq. 3.107), z_0 = F_s0 / (3 F_max).
+    (module docstring): C_x R_s / R_e (1 - |z_0|)^2, C_x = k_tx 2 a^2 (Eq. 3.107), z_0 = F_s0 / (3 F_max), R_s the
+    brush slip's rolling radius R_e(F_z) (issue 24, :mod:`tire_fmu.models.rolling_radius`; R before it).
 
     Args:
         params: the set; load: F_z [N]; speed: V [m/s] > 0.
     """
     from ...models.config import ModelConfig
     from ...models.coupled import CoupledTireModel
+    from ...models.rolling_radius import law, rolling_radius_law
     from ...physics.longitudinal import friction_limit
 
     model = CoupledTireModel(params, ModelConfig())
@@ -114,7 +116,8 @@ def slip_stiffness(params: TireParameters, load: float, speed: float) -> float:
     c_x = params.k_tx * 2.0 * (0.5 * c.length) ** 2
     z0 = abs(y[8]) / (3.0 * friction_limit(params.mu, c.Fz, y[8], y[7])[0])
     R_e = speed / y[6]                                     # free rolling: V / omega
-    return float(c_x * params.R / R_e * (1.0 - z0) ** 2)
+    R_s = law(c.Fz, *rolling_radius_law(params))           # the slip velocity's R_s omega_b
+    return float(c_x * R_s / R_e * (1.0 - z0) ** 2)
 
 
 def file_quantities(mf: MFFile, loads) -> dict:
