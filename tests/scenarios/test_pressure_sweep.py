@@ -28,11 +28,12 @@ def test_fmu_run_writes_the_issue_keys_and_agrees_with_python(runs):
 
 def test_nominal_pressure_is_todays_tire(runs, params):
     # at p0 = p_ref the set is returned as it is (the same object): every figure at 2.1 bar unchanged, bit for bit;
-    # the stiffness is the speed_stiffness scenario's 224.7 N/mm at 4 kN, 60 km/h (README, "Validation scenarios")
+    # the stiffness is the speed_stiffness scenario's 224.87 N/mm at 4 kN, 60 km/h (README, "Validation scenarios";
+    # 224.7 before issue 24's R_e(F_z) and road-frame Coulomb limit moved the rolling contact)
     assert at_inflation_pressure(params) is params and sidewall_factor(params) == 1.0
     py, _, tension = runs
     assert py["stiffness_N_per_mm"][1] == tension["stiffness_N_per_mm"][1]
-    assert py["stiffness_N_per_mm"][1] == pytest.approx(224.7, abs=0.05)
+    assert py["stiffness_N_per_mm"][1] == pytest.approx(224.87, abs=0.05)
 
 
 def test_stiffness_change_against_mf61_and_the_tension_alone(runs):
