@@ -104,6 +104,9 @@ PARAMETERS = {
                       "rolling_radius)"),
     "rolling_radius": ("m", 0.32, 0.05, 2.0, "Radius whose spin speed x radius is the wheel centre's speed at the "
                        "start (the tire's R_e = R, tire_fmu/interface.py slip_ratio)"),
+    "tread_lever": ("m", 0.32, 0.05, 2.0, "Lever arm of the tires' tread force about the wheel centre (the tire's "
+                    "R_e of Eq. 3.112, not its R_e(F_z) of the brush slip): in steady spin F_x = drive torque / this "
+                    "+ F_x,free; the cruise torque of initialisation uses it"),
     "spin_in_body": ("1", 0.0, 0.0, 1.0, "1: the body integrates the wheel spin (tires in spin_mode 'speed', "
                      "spin_speed_w out, My_w in); 0: the tires do (spin_mode 'torque', their rim inertia I_ay; "
                      "wheel_torque_w out, omega_w in). 0 is the default: with a Jacobi master at 1 ms the spin held "
@@ -317,10 +320,13 @@ class VehicleModel(QuarterCarModel):
     def _cruise_torque(self, speed: float) -> float:
         """Front-axle torque [N.m] of a steady cruise at ``speed`` [m/s] on the tire loads of initialisation: drag
         plus the tires' free-rolling resistance, sum (F_x,i + M_y,i / R) (steady state: M_y = -drive torque and
-        F_x = drive torque / R + F_x,free), times R = rolling_radius; the same for any torque the tires were
-        initialised with, so the master's exchange in initialisation mode reaches it in one pass."""
+        F_x = drive torque / R + F_x,free), times R = tread_lever, the tread force's lever arm; the same for any
+        torque the tires were initialised with, so the master's exchange in initialisation mode reaches it in one
+        pass. (With the rolling_radius speed / omega instead, R_e(F_z) of the brush slip, 0.32395 m against the
+        lever's 0.32 m, each pass only shrinks the error by 1 - R / lever = -0.012: measured, the front F_z started
+        2.4e-6 off the closed-form statics.)"""
         v = self._values
-        radius = v["rolling_radius"]
+        radius = v["tread_lever"]
         resistance = sum(fx + my / radius for fx, my in zip(self._wheel("Fx"), self._wheel("My")))
         return (0.5 * v["air_density"] * v["cd_area"] * speed * abs(speed) - resistance) * radius
 

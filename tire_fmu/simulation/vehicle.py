@@ -48,11 +48,13 @@ def body_defaults() -> dict[str, float]:
 
 
 def static_start(body: Mapping[str, float], tire: Mapping[str, Any], tire_fmu: str | Path) -> dict[str, float]:
-    """``axle_z0_front``, ``axle_z0_rear`` [m] and ``rolling_radius`` [m]: the tire's static equilibrium under the
-    body's static corner loads at ``initial_speed`` (module docstring), on a flat road. With the speed driver on,
-    the front (driven) wheels are searched again under the cruise torque the body starts with
+    """``axle_z0_front``, ``axle_z0_rear``, ``rolling_radius`` (and ``tread_lever``) [m]: the tire's static
+    equilibrium under the body's static corner loads at ``initial_speed`` (module docstring), on a flat road. With
+    the speed driver on, the front (driven) wheels are searched again under the cruise torque the body starts with
     (``VehicleModel._cruise_torque``: drag plus the free-rolling resistance), which changes their F_z at a given
-    height by ~2 N."""
+    height by ~2 N: the cruise torque of a steady sum F_x = drag, on the tread force's lever arm measured from the
+    tire (``tread_lever``, F_x = T / lever + F_x,free; the body's initialisation uses it, not speed / omega, which
+    is the brush slip's R_e(F_z))."""
     from fmu_build.vehicle_model import static_loads
 
     from .fmu_runner import FmuRunner
@@ -66,13 +68,17 @@ def static_start(body: Mapping[str, float], tire: Mapping[str, Any], tire_fmu: s
         front = _static_point(runner, flat, float(loads[0]), speed, 0.0)
         rear = _static_point(runner, flat, float(loads[2]), speed, 0.0)
         radius = speed / front["omega"] if speed > 0 and front["omega"] > 0 else full["rolling_radius"]
+        out = {}
         if full["driver_speed"] > 0 and full["spin_in_body"] < 0.5:
             drag = 0.5 * full["air_density"] * full["cd_area"] * speed ** 2
-            torque = (drag - 2 * front["Fx"] - 2 * rear["Fx"]) * radius      # My = 0 at zero torque
-            front = _static_point(runner, flat, float(loads[0]), speed, torque / 2)
+            demand = drag - 2 * front["Fx"] - 2 * rear["Fx"]              # My = 0 at zero torque
+            probe = _static_point(runner, flat, float(loads[0]), speed, demand * radius / 2)
+            lever = demand * radius / 2 / (probe["Fx"] - front["Fx"])      # F_x = T / lever + F_x,free
+            front = _static_point(runner, flat, float(loads[0]), speed, demand * lever / 2)
+            out["tread_lever"] = lever
     finally:
         runner.close()
-    return {"axle_z0_front": front["axle_z"], "axle_z0_rear": rear["axle_z"], "rolling_radius": radius}
+    return {"axle_z0_front": front["axle_z"], "axle_z0_rear": rear["axle_z"], "rolling_radius": radius, **out}
 
 
 def _static_point(runner, tire: Mapping[str, Any], load: float, speed: float, torque: float) -> dict[str, float]:
