@@ -60,10 +60,10 @@ VALUES = {'ring3d.frequencies_n0_5_at_rest_Hz': {'in_plane_1': [30.0847424196419
                                                       'cleat_0p4LI_90kmh': [92.529296875, 50.78125],
                                                       'cleat_0p8LI_30kmh': [92.28515625, 30.94482421875],
                                                       'cleat_1p2LI_30kmh': [92.34619140625, 31.8603515625]},
-          'lsu_uq.rfv_by_amplitude_law_N': {'uniform': {'RFV_N': 43.12060643324821, 'RFV1H_N': 37.237199923777126},
-                                            'inverse_order': {'RFV_N': 54.72086098566524, 'RFV1H_N': 37.377902879207504},
-                                            'inverse_order_squared': {'RFV_N': 66.27083905184827,
-                                                                      'RFV1H_N': 37.31047133261813}},
+          'lsu_uq.rfv_by_amplitude_law_N': {'uniform': {'RFV_N': 43.09936465681403, 'RFV1H_N': 37.08939911589082},
+                                            'inverse_order': {'RFV_N': 54.72720653045917, 'RFV1H_N': 37.0864912032845},
+                                            'inverse_order_squared': {'RFV_N': 66.27719520879691,
+                                                                      'RFV1H_N': 37.087703863029994}},
           'coupled.rolling_resistance_coefficient': {'flat_4kN': 0.010245641482620369,
                                                      'viscous_drum_0p8LI': 0.003079050645521446}}
 # END VALUES

@@ -53,14 +53,15 @@ def test_shipped_sweep_holds_at_least_five_speeds_up_to_120_kmh():
 
 
 def test_low_speed_limit_is_the_lsu_result():
-    # the HSU evaluation at the LSU's 60 rpm, same set, drum, load and run-out, without imbalance, settled 2 s (the
-    # LSU analyses its 3rd revolution): RFV 43.099 against 43.095 N, RFV1H 37.090 against 37.091 N (measured; the
-    # HSU samples the tire's steady spin, 0.04 % below the LSU's 60 rpm); tolerance 0.1 %
+    # the HSU evaluation at the LSU's drum speed (omega R_e: the tire at 60 rpm, lsu.drum_speed), same set, drum, load
+    # and run-out, without imbalance, settled 2 s (the LSU analyses its 3rd revolution): RFV 43.0995 against 43.0994 N,
+    # RFV1H 37.0894 N both (measured, python backend, after issue 24's R_e(F_z); the HSU samples the tire's steady
+    # spin, the LSU 2 pi / omega, the same revolution now: at omega R the LSU gave 37.237 N); tolerance 0.1 %
     runner = make_runner("python")
     lsu_s, lsu_run = lsu_settings(load_scenario("lsu_60rpm"))
     lsu = evaluate_lsu(lsu_s, lsu_run, runner=runner)
     spec = sc.validate(dict(load_scenario("hsu"), imbalance={"static_kg_m": 0.0}), SCHEMA)
-    hsu = evaluate_speed(runner, hsu_settings(spec), lsu_run["speed"], lsu_run["load"],
+    hsu = evaluate_speed(runner, hsu_settings(spec), lsu["speed"], lsu_run["load"],
                          dict(spec["analysis"], settle_s=2.0))
     assert hsu["rfv"].peak_to_peak == pytest.approx(lsu["rfv"].peak_to_peak, rel=1e-3)
     assert hsu["rfv"].first_harmonic == pytest.approx(lsu["rfv"].first_harmonic, rel=1e-3)

@@ -99,7 +99,9 @@ def test_fmu_sweep_through_the_cli(fmu_sweep):
     # physics, a second route to the numbers: the first harmonic follows k RRoc1H with k the static radial
     # stiffness of the tire at the mean load (from the FMU's static curve, +-50 N), so RFV1H's mean and std
     # are k times Table 7.2's mean and std of RRoc1H (0.1788, 0.0870 mm; F_z's share is below 1e-4).
-    # Measured: k = 206.9 N/mm; mean 37.05 against 36.99 N (+0.16 %), std 18.07 against 18.00 N (+0.4 %)
+    # Measured: k = 206.9 N/mm; mean 37.04 against 36.99 N (+0.15 %), std 18.07 against 18.00 N (+0.4 %); the
+    # points' RFV1H / RRoc1H 205.9-207.9 N/mm (the drum at omega R_e, lsu.drum_speed: the analysed second is one
+    # revolution of the tire at each point's load; at omega R it was 0.984 revolution and the ratio reached 211.4)
     runner, uniform = shared_runner(), dict(prob.settings, rro_profile="")
     za = runner.axle_height_for_load(uniform, 3921.5 - 50.0, prob.run["speed"])
     zb = runner.axle_height_for_load(uniform, 3921.5 + 50.0, prob.run["speed"])
@@ -110,7 +112,7 @@ def test_fmu_sweep_through_the_cli(fmu_sweep):
         assert r["outputs"]["RFV1H_N"] / r["inputs"]["RRoc1H_mm"] == pytest.approx(k, rel=0.01)
         assert r["outputs"]["RFV1H_N"] < r["outputs"]["RFV_N"]
     # RFV's std against the linear propagation of the points' least-squares slopes in F_z and RRoc with
-    # Table 7.2's std (86.856 N, 0.0877 mm): measured 15.74 against 15.83 N (-0.6 %), tolerance 2 %
+    # Table 7.2's std (86.856 N, 0.0877 mm): measured 18.04 against 17.96 N (+0.45 %), tolerance 2 %
     A = np.column_stack([np.ones(len(x)), x[:, 0] - 3921.5, x[:, 1] - 0.3207])
     slope = np.linalg.lstsq(A, y[:, 0], rcond=None)[0]
     assert s["RFV_std_N"] == pytest.approx(math.hypot(slope[1] * 86.856, slope[2] * 0.0877), rel=0.02)

@@ -236,8 +236,9 @@ def test_pcm_indep_candidate_origin_option_and_conditioning(spec):
 def test_amplitude_law_moves_rfv_not_rfv1h(fmu_problem):
     """Sec. 7.3 run-out law (physics/runout.py): at the mean inputs the law sets how much of the profile's
     peak-to-peak sits in orders the LSU machine passes (orders 1-8 at ~207 N/mm, little above 16), so it moves
-    the RFV; the first harmonic is RRoc1H whatever the law.  Measured (GA set, shape seed 7): RFV 43.10 / 54.72 /
-    66.29 N for uniform / 1/k / 1/k^2, RFV1H 37.09 / 37.10 / 37.10 N (within 0.011 N).  The values themselves are
+    the RFV; the first harmonic is RRoc1H whatever the law.  Measured (GA set, shape seed 7, the drum at omega R_e so
+    that the analysed second is one revolution of the tire, lsu.drum_speed): RFV 43.10 / 54.73 / 66.28 N for
+    uniform / 1/k / 1/k^2, RFV1H 37.089 / 37.086 / 37.088 N (within 0.003 N).  The values themselves are
     the regression pin "lsu_uq.rfv_by_amplitude_law_N" (rtol 1e-3: orders 16-30 of the reconstruction off by 5 %
     move the uniform law's RFV by -0.5 %)."""
     from tire_fmu.scenarios.lsu import evaluate_lsu

@@ -1,6 +1,7 @@
 """Low-speed uniformity (LSU) drum test with radial run-out (thesis Ch. 4, Sec. 7.3).
 
-The tire turns at 60 rpm on a drum; the axle is held at the height whose static load on the uniform tire
+The tire turns at 60 rpm on a drum (the drum's surface speed is omega R_e, R_e the free-rolling radius of the
+uniform tire at the test load: :func:`drum_speed`); the axle is held at the height whose static load on the uniform tire
 equals the test load (found on the model's own static deflection-force curve, Sec. 7.3); the run-out
 profile (Eq. 4.119) rotates with the tire.  Several revolutions are simulated, the first ones (transient)
 are discarded and the last full revolution is analysed at 256 samples per revolution
@@ -114,12 +115,28 @@ def lsu_settings(spec: dict) -> tuple[dict, dict]:
     for k in ("n_nodes", "n_modes"):
         if k in sim:
             settings[k] = int(sim[k])
-    run = {"speed": omega * params.R,        # drum surface speed for the tire to turn at rpm (R_e = R)
+    # first guess of the drum surface speed, omega R; evaluate_lsu sets it to omega R_e (drum_speed)
+    run = {"speed": omega * params.R,
            "omega": omega, "rpm": rpm, "load": rig["load_N"],
            "revolutions": ana["revolutions"], "spr": spr,
            "lowpass_harmonic": ana["lowpass_harmonic"],
            "lowpass_order": ana["lowpass_order"], "free_radius": params.R + params.h0}
     return settings, run
+
+
+def drum_speed(runner, settings: dict, run: dict, axle_z: float) -> float:
+    """Drum surface speed [m/s] at which the uniform tire, axle held at ``axle_z``, turns freely at the test's spin
+    ``run["omega"]``: omega R_e with R_e = V / Omega the free-rolling radius of the static start at the first guess
+    ``run["speed"]`` (the brush slip's R_e(F_z), issue 24: 0.3252 m for the GA set at 3921.5 N, not R = 0.32 m).
+
+    The analysis takes ``spr`` samples over 2 pi / omega as one revolution of the tire; at the first guess omega R the
+    tire turned 1.6 % slower, each analysed second covered 0.984 revolution and RFV1H depended on where the window
+    fell (37.24 N on the 3rd, 36.86 N on the 6th second) -- at omega R_e the 3rd and 6th revolutions agree to
+    1e-3 N (37.089 N) and the tire turns at 60 rpm to 1e-5 (measured, lsu_60rpm).  R_e is independent of the
+    speed at 2 m/s (the flexible ring's speed changes it by < 0.05 mm at 60 km/h), so one correction is exact.
+    """
+    omega = runner.static(dict(settings, rro_profile=""), axle_z, run["speed"])["omega"]
+    return run["speed"] * run["omega"] / omega
 
 
 def evaluate_lsu(settings: dict, run: dict, backend: str = "fmu", runner=None) -> dict:
@@ -132,19 +149,22 @@ def evaluate_lsu(settings: dict, run: dict, backend: str = "fmu", runner=None) -
         runner: the :class:`~tire_fmu.simulation.runner.Runner` to use (default: :func:`make_runner`).
     """
     runner = runner or make_runner(backend)
-    # axle height from the uniform tire's static curve
+    # axle height from the uniform tire's static curve, then the drum speed that turns the tire at the test's spin
+    # (the axle height at that speed differs by 4e-9 m: not searched again)
     z_a = runner.axle_height_for_load(dict(settings, rro_profile=""), run["load"], run["speed"])
+    speed = drum_speed(runner, settings, run, z_a)
     period = 2 * math.pi / run["omega"]
     dt = period / run["spr"]
     n = run["revolutions"] * run["spr"]
     res = runner.simulate(settings, {"road_height": 0.0, "axle_x": 0.0, "axle_z": np.full(n, z_a),
-                                     "speed": run["speed"], "drive_torque": 0.0}, dt)
+                                     "speed": speed, "drive_torque": 0.0}, dt)
     last = slice(n - run["spr"] + 1, n + 1)     # samples at the end of steps of the last revolution
     fz = res["Fz"][last]
     fx = res["Fx"][last]
     rfv = force_variation(fz, lowpass_harmonic=run["lowpass_harmonic"], order=run["lowpass_order"])
     tfv = force_variation(fx, lowpass_harmonic=run["lowpass_harmonic"], order=run["lowpass_order"])
-    return {"axle_z": z_a, "time": res["time"][last], "Fz": fz, "Fx": fx, "rfv": rfv, "tfv": tfv, "dt": dt}
+    return {"axle_z": z_a, "speed": speed, "time": res["time"][last], "Fz": fz, "Fx": fx, "rfv": rfv, "tfv": tfv,
+            "dt": dt}
 
 
 def run(spec: dict, out_dir: Path, name: str, backend: str = "fmu") -> dict:

@@ -117,10 +117,14 @@ def evaluate_lsu_at_height(settings: dict, run: dict, axle_z: float, backend: st
     """
     from ...scenarios.signals import force_variation
 
+    from ...scenarios.lsu import drum_speed
+
     dt = 2 * math.pi / run["omega"] / run["spr"]
     n = run["revolutions"] * run["spr"]
-    res = _runner(backend, fmu).simulate(settings, {"road_height": 0.0, "axle_x": 0.0, "axle_z": np.full(n, axle_z),
-                                                    "speed": run["speed"], "drive_torque": 0.0}, dt)
+    runner = _runner(backend, fmu)
+    speed = drum_speed(runner, settings, run, axle_z)    # the tire at the test's spin at this point's load
+    res = runner.simulate(settings, {"road_height": 0.0, "axle_x": 0.0, "axle_z": np.full(n, axle_z),
+                                     "speed": speed, "drive_torque": 0.0}, dt)
     last = slice(n - run["spr"] + 1, n + 1)  # the last revolution (as in evaluate_lsu)
     fz, fx = res["Fz"][last], res["Fx"][last]
     rfv = force_variation(fz, lowpass_harmonic=run["lowpass_harmonic"], order=run["lowpass_order"])
