@@ -66,3 +66,18 @@ def test_a_warm_start_that_converges_is_not_restarted():
     solver = solver_with_warm_start()
     solver.solve_band(float(DATA["R_l"]), solver.band_of(int(DATA["m"])), DATA["z_band"][0])
     assert solver.cold_restarts == 0 and solver.warm_state()[0][STATE_HAS_WARM] == 1
+
+
+def test_a_warm_state_far_from_the_input_is_not_taken_for_a_lift_off():
+    """A warm state far from the input (the recorded one scaled by 30: tens of mm of ring displacement) empties the
+    contact set in the active-set loop; the undeformed ring still penetrates the road there, so an empty set is not
+    the solution: the solve is solved again from the undeformed ring and reaches the 28-node contact (before: it
+    ended 'clear', F_z = 0)."""
+    ref = solver_with_warm_start()
+    ref.solve_band(float(DATA["R_l"]), ref.band_of(int(DATA["m"])), DATA["z_band"][-1])
+    solver = solver_with_warm_start()
+    st, y, key, key_d, lu, piv = solver.warm_state()
+    solver.set_warm_state((st, 30.0 * y, key, key_d, lu, piv))
+    na = solver.solve_band(float(DATA["R_l"]), solver.band_of(int(DATA["m"])), DATA["z_band"][-1])
+    assert solver.cold_restarts == 1 and na == 28
+    assert solver.forces()[0] == pytest.approx(ref.forces()[0], abs=1.3e-6)

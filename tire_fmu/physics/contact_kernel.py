@@ -604,6 +604,16 @@ def _attempt(R_e, consts, st, warm_y, key, key_d, T_gen, phi_b, cp_b, sp_b, x_B,
         if settled:
             break
         if not new_active.any():
+            # an empty set is the solution only if the ring without contact forces (U = 0) clears the road: from a
+            # warm state far from the input the set can empty while the undeformed ring penetrates (a corrupted warm
+            # state ended "clear" with F_z = 0 where the solution carries 4.5 kN); then it is not settled, and a
+            # warm attempt is solved again from the undeformed ring (solve_kernel)
+            y_band[:] = 0.0
+            _band_gaps(R, cp_b, sp_b, x_B, z_B, h_t, y_band, gap)
+            if (gap < 0.0).any():
+                res[RESULT_STATUS] = STATUS_NOT_SETTLED
+                res[RESULT_ITERATIONS] = total_newton
+                return
             st[STATE_HAS_WARM] = 0                # the tire lifts off
             res[RESULT_STATUS] = STATUS_CLEAR
             return
