@@ -217,7 +217,8 @@ def step_kernel_thread_figures(pairs: int = 12) -> dict:
     for _ in range(2):
         r = PythonRunner()
         r.initialise(settings, first, start_time=0.0)
-        models.append(r.instance.model)
+        model = r.instance.model
+        models.append(getattr(model, "inner", model))    # the in-plane model under the out-of-plane layer
 
     def run(m, n=300):
         done = 0
