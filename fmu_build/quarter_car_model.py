@@ -96,6 +96,7 @@ class QuarterCarModel:
         self.variables = {**{n: "parameter" for n in self.PARAMETERS}, **{n: "input" for n in self.INPUTS},
                           **{n: "output" for n in self.OUTPUTS}, "error_message": "local"}
         self._values: dict[str, object] = {}
+        self._input_names = frozenset(self.INPUTS)
         self._mode = "instantiated"
         self._failure = ""
         self.time = 0.0
@@ -113,6 +114,17 @@ class QuarterCarModel:
     # ---- variable access ----
     def get(self, name: str):
         return self._values[name]
+
+    def set_inputs(self, names, values) -> bool:
+        """:meth:`set` of inputs while stepping, in one call (a master's every-step fmi2SetReal): True when done;
+        False, and nothing set, when the model is not stepping or a name is not an input (then :meth:`set` each).
+        The values are checked by the next doStep, as :meth:`set`'s."""
+        if self._mode != "stepping" or not self._input_names.issuperset(names):
+            return False
+        v = self._values
+        for name, value in zip(names, values):
+            v[name] = float(value)
+        return True
 
     def set(self, name: str, value) -> int:
         """Set an input or parameter; returns OK, or WARNING when a parameter is set after initialisation."""

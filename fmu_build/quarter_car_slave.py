@@ -109,6 +109,8 @@ class QuarterCarSlave(SlaveStateCalls):
             names = [table[vr] for vr in vrs]
         except (KeyError, TypeError):
             return self._caller_error(f"fmi2Set{typ}", vrs, typ, True)
+        if typ == "Real" and self.model.set_inputs(names, values):
+            return OK
         status = OK
         for name, value in zip(names, values):
             status = max(status, self.model.set(name, value))

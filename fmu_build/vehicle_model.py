@@ -272,6 +272,15 @@ def spin_step(omega: float, drive: float, tire: float, brake: float, inertia: fl
     return 0.0 if omega != 0.0 and new * omega < 0.0 else new
 
 
+#: the variable names of each wheel's quantities, per name of _WHEEL_IN, _WHEEL_OUT and the wheel inputs (built once:
+#: the step reads and writes them every communication step)
+_WHEEL_KEYS = {n: tuple(f"{n}_{w}" for w in WHEELS)
+               for n in (*_WHEEL_IN, *_WHEEL_OUT, "omega", "drive_torque", "brake_torque")}
+#: per wheel, the outputs _update_outputs writes (in its order) and the omega input it reads last
+_WHEEL_OUT_KEYS = tuple(tuple(f"{n}_{w}" for n in ("axle_x", "axle_y", "axle_z", "speed", "lateral_velocity", "camber",
+                                                  "yaw_rate", "spin_speed", "wheel_torque", "omega"))
+                        for w in WHEELS)
+
 # state vector layout: ride (14: q = z, theta, phi, z_u1..4 deviations, then their rates), planar (6: X, Y, psi, u,
 # v, r), wheel spin (4), driver (2: integral of the speed error [m], steering-wheel angle of the path control [rad])
 RIDE, PLANAR, SPIN, DRIVER = slice(0, 14), slice(14, 20), slice(20, 24), slice(24, 26)
@@ -289,7 +298,7 @@ class VehicleModel(QuarterCarModel):
 
     def _wheel(self, name: str) -> list[float]:
         v = self._values
-        return [v[f"{name}_{w}"] for w in WHEELS]
+        return [v[k] for k in _WHEEL_KEYS[name]]
 
     def _constants(self) -> dict:
         """What the step needs of the parameters (fixed from exit_initialisation on)."""
@@ -416,15 +425,15 @@ class VehicleModel(QuarterCarModel):
         eps = v["brake_smoothing_speed"]
         cd, sd, c, s = math.cos(delta), math.sin(delta), math.cos(psi), math.sin(psi)
         camber = v["roll_camber"] * x[2]
-        for i, w in enumerate(WHEELS):
+        for i, keys in enumerate(_WHEEL_OUT_KEYS):
             xc, yc = k["x"][i], k["y"][i]
             vx_w, vy_w = u - r * yc, vy + r * xc
             if i < 2:
                 vx_w, vy_w = cd * vx_w + sd * vy_w, -sd * vx_w + cd * vy_w
-            v[f"axle_x_{w}"], v[f"axle_y_{w}"] = X + c * xc - s * yc, Y + s * xc + c * yc
-            v[f"axle_z_{w}"], v[f"speed_{w}"], v[f"lateral_velocity_{w}"] = k["z0"][i] + x[3 + i], vx_w, vy_w
-            v[f"camber_{w}"], v[f"yaw_rate_{w}"], v[f"spin_speed_{w}"] = camber, r, x[SPIN.start + i]
-            v[f"wheel_torque_{w}"] = drive[i] - brake[i] * min(max(v[f"omega_{w}"] / eps, -1.0), 1.0)
+            v[keys[0]], v[keys[1]] = X + c * xc - s * yc, Y + s * xc + c * yc
+            v[keys[2]], v[keys[3]], v[keys[4]] = k["z0"][i] + x[3 + i], vx_w, vy_w
+            v[keys[5]], v[keys[6]], v[keys[7]] = camber, r, x[SPIN.start + i]
+            v[keys[8]] = drive[i] - brake[i] * min(max(v[keys[9]] / eps, -1.0), 1.0)
         fx, fy, _mz = self._body_forces(delta)
         row_a, row_b = k["acc_row"]
         v.update({"x": X, "y": Y, "yaw": psi, "vx": u, "vy": vy, "r": r,

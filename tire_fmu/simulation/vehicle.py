@@ -21,6 +21,8 @@ algorithms; ``gauss_seidel``: in document order, body first, so the tires see th
 
 from __future__ import annotations
 
+import os
+import threading
 import time
 from pathlib import Path
 from typing import Any, Mapping, Sequence
@@ -155,11 +157,15 @@ class ProjectMaster:
     """Fixed-step master over fmpy's FMU2Slave (through :class:`~tire_fmu.simulation.fmu_runner.FmuRunner`) for an
     SSP system of Real connections (module docstring for the coupling schemes)."""
 
-    def __init__(self, package: str | Path, coupling: str = "jacobi"):
+    def __init__(self, package: str | Path, coupling: str = "jacobi", threads: int | None = None):
         from .fmu_runner import FmuRunner
 
         if coupling not in COUPLINGS:
             raise ValueError(f"coupling = {coupling!r} must be one of {COUPLINGS}")
+        if threads is None:
+            threads = min(2, os.cpu_count() or 1)
+        if not (isinstance(threads, int) and 1 <= threads <= 64):
+            raise ValueError(f"threads = {threads!r} must be an integer in [1, 64]")
         self.system = read_package(package)
         self.coupling = coupling
         t0 = time.perf_counter()
@@ -176,6 +182,10 @@ class ProjectMaster:
             dst.append(self.runners[b].var(bc).vr)
         for (a, b), (src, dst) in grouped.items():
             self.links[b].append((a, src, dst))
+        # Jacobi: the FMUs' steps of one communication point are independent, so ``threads`` groups of them step in
+        # parallel (the tires release the GIL in their compiled step); Gauss-Seidel is sequential by definition
+        self.groups = step_groups(self.order, threads if coupling == "jacobi" else 1)
+        self._pool = _StepPool(self.runners, self.groups) if len(self.groups) > 1 else None
 
     def _exchange(self, names: Sequence[str]) -> None:
         for name in names:
@@ -209,7 +219,10 @@ class ProjectMaster:
         t0 = time.perf_counter()
         for k in range(n):
             t = self.system.start_time + k * dt
-            if self.coupling == "jacobi":
+            if self._pool is not None:
+                self._pool.step(t, dt)
+                self._exchange(self.order)
+            elif self.coupling == "jacobi":
                 for name in self.order:
                     self.runners[name]._call("fmi2DoStep", self.runners[name].fmu.doStep, t, dt, True, time=t)
                 self._exchange(self.order)
@@ -232,8 +245,78 @@ class ProjectMaster:
         return row
 
     def close(self) -> None:
+        if self._pool is not None:
+            self._pool.close()
+            self._pool = None
         for runner in self.runners.values():
             runner.close()
+
+
+def step_groups(order: Sequence[str], threads: int) -> list[list[str]]:
+    """The components in ``threads`` groups stepped in parallel: the tires dealt round-robin (they cost about the
+    same, ~0.1 ms a step on the rough road), every other component (the body, cheap) in the first group, which the
+    calling thread steps."""
+    tires = [n for n in order if n.startswith("tire_")]
+    groups: list[list[str]] = [[n for n in order if not n.startswith("tire_")]] + [[] for _ in range(threads - 1)]
+    for k, name in enumerate(tires):
+        groups[k % threads].append(name)
+    return [g for g in groups if g]
+
+
+class _StepPool:
+    """Worker threads for :class:`ProjectMaster`'s Jacobi step: worker k steps group k + 1 at every communication
+    point while the calling thread steps group 0; a barrier starts and one ends each step.  Each FMU instance is
+    always stepped from the same thread; its other calls (the exchange) come from the calling thread between steps,
+    never at the same time (FMI 2.0 allows an instance's calls from different threads when not concurrent).  The
+    results are those of the sequential loop, bit for bit: a Jacobi step of one FMU reads only its own inputs."""
+
+    def __init__(self, runners: Mapping[str, Any], groups: list[list[str]]):
+        self.runners, self.groups = runners, groups
+        self._start = threading.Barrier(len(groups))
+        self._end = threading.Barrier(len(groups))
+        self._t = self._dt = 0.0
+        self._stop = False
+        self._errors: list[tuple[int, BaseException]] = []
+        self._threads = [threading.Thread(target=self._work, args=(k,), daemon=True, name=f"tire-fmu step {k}")
+                         for k in range(1, len(groups))]
+        for th in self._threads:
+            th.start()
+
+    def _step_group(self, k: int) -> None:
+        t, dt = self._t, self._dt
+        try:
+            for name in self.groups[k]:
+                r = self.runners[name]
+                r._call("fmi2DoStep", r.fmu.doStep, t, dt, True, time=t)
+        except BaseException as exc:          # reported by step() in the calling thread
+            self._errors.append((k, exc))
+
+    def _work(self, k: int) -> None:
+        while True:
+            self._start.wait()
+            if self._stop:
+                return
+            self._step_group(k)
+            self._end.wait()
+
+    def step(self, t: float, dt: float) -> None:
+        """Step every group over [t, t + dt]; raises the first group's error (in group order) if any failed."""
+        self._t, self._dt = t, dt
+        self._start.wait()
+        self._step_group(0)
+        self._end.wait()
+        if self._errors:
+            errors, self._errors = sorted(self._errors, key=lambda e: e[0]), []
+            raise errors[0][1]
+
+    def close(self) -> None:
+        self._stop = True
+        try:
+            self._start.wait(timeout=5.0)
+        except threading.BrokenBarrierError:
+            pass
+        for th in self._threads:
+            th.join(timeout=5.0)
 
 
 def _record_order(record: Sequence[str], order: Sequence[str]) -> list[str]:
@@ -242,11 +325,12 @@ def _record_order(record: Sequence[str], order: Sequence[str]) -> list[str]:
 
 
 def run_package(package: str | Path, duration: float, dt: float, record: Sequence[str], master: str = "project",
-                coupling: str = "jacobi") -> dict[str, Any]:
+                coupling: str = "jacobi", threads: int | None = None) -> dict[str, Any]:
     """Run an SSP package in one of :data:`MASTERS`; returns the recorded signals (``component.variable`` ->
-    (n + 1,), sample 0 after initialisation), ``time`` and ``stepping_s`` (wall time of the stepping) [s]."""
+    (n + 1,), sample 0 after initialisation), ``time`` and ``stepping_s`` (wall time of the stepping) [s].
+    ``threads``: the project master's Jacobi step threads (default min(2, CPU count); 1: sequential)."""
     if master == "project":
-        pm = ProjectMaster(package, coupling)
+        pm = ProjectMaster(package, coupling, threads)
         try:
             return pm.run(duration, dt, _record_order(record, pm.order))
         finally:

@@ -11,8 +11,9 @@ body is not part of it: the figures are the tires' share of the vehicle's step).
 - :func:`thread_figures`: four FMU instances (fmpy) stepped from four threads against one after the other, with
   the GIL-free control loops of :func:`~tire_fmu.studies.bench.control_scaling` measured just before (what the
   machine gives at that moment); goal >= 1.6;
-- :func:`rtf_figures`: the four tires in libcosim (one execution, its worker threads) and in four fmpy threads:
-  real-time factor (goal <= 0.5 for the whole vehicle, stretch 0.25) and the wall time per tire step.
+- :func:`rtf_figures`: the full vehicle (the Vehicle FMU on four tires, the rough-road scenario) in libcosim and in
+  the project's master: real-time factor (goal <= 0.5, stretch 0.25), with the thesis's 360-node tires beside and a
+  one-tire step as the machine's control.
 """
 
 from __future__ import annotations
@@ -195,25 +196,75 @@ def thread_figures(args=None) -> list[Figure]:
                    section=sec)]
 
 
-def rtf_figures(args=None) -> list[Figure]:
-    """Real-time factor of the four tires (no body): libcosim (fresh process) and four fmpy threads."""
-    from ..simulation.fmu_cache import ensure_fmu
+#: the full vehicle of the real-time goal (issue 23 item 4): the rough-road scenario, whose tires run 180 ring nodes
+VEHICLE_SCENARIO = "vehicle_rough_road"
 
+
+def run_vehicle(master: str, duration: float, n_nodes: int | None = None) -> dict:
+    """One run of :data:`VEHICLE_SCENARIO` (body + four tires, 1 ms) in ``master`` ("project", "libcosim" or
+    "ecospy") for ``duration`` [s], in a fresh process (``tire-fmu run``), the tires on ``n_nodes`` ring nodes (None:
+    the file's); its JSON summary (``real_time_factor``: stepping wall time / simulated time)."""
+    import tempfile
+
+    try:
+        import tomllib
+    except ModuleNotFoundError:                  # Python 3.10
+        import tomli as tomllib
+
+    from ..scenarios import resolve_path
+
+    spec = tomllib.loads(resolve_path(VEHICLE_SCENARIO).read_text())
+    spec["simulation"].update(duration_s=duration, master=master)
+    if n_nodes is not None:
+        spec.setdefault("tire", {})["n_nodes"] = n_nodes
+    with tempfile.TemporaryDirectory(prefix="tire_vehicle_rtf_") as tmp:
+        path = os.path.join(tmp, "vehicle.toml")
+        with open(path, "w") as f:
+            f.write(_toml(spec))
+        proc = subprocess.run([sys.executable, "-m", "tire_fmu.cli.main", "run", path, "--out", tmp, "--json"],
+                              capture_output=True, text=True, timeout=1800)
+        if proc.returncode != 0:
+            raise RuntimeError(f"{master} vehicle run failed (exit {proc.returncode}): {proc.stderr[-2000:]}")
+        return json.loads(proc.stdout.strip().splitlines()[-1])
+
+
+def _toml(spec: dict) -> str:
+    """A scenario dict of plain values (top-level scalars, one level of tables) as TOML."""
+    scalars = [f"{k} = {json.dumps(v)}" for k, v in spec.items() if not isinstance(v, dict)]
+    tables = [f"[{k}]\n" + "\n".join(f"{kk} = {json.dumps(vv)}" for kk, vv in v.items())
+              for k, v in spec.items() if isinstance(v, dict)]
+    return "\n".join(scalars) + "\n\n" + "\n\n".join(tables) + "\n"
+
+
+def rtf_figures(args=None) -> list[Figure]:
+    """Real-time factor of the full vehicle (body + four tires) on the rough road at 1 ms, in libcosim and in the
+    project's master, each run in a fresh process, the masters interleaved; the tires on the scenario's 180 nodes
+    and, for reference, on the thesis's 360; the one-tire flat-road step through fmpy as the machine's control."""
     quick = getattr(args, "quick", False)
-    n, repeat = (300, 2) if quick else (1000, 3)
-    fmu, z = ensure_fmu(), axle_height()
-    cosim = [run_master("libcosim", fmu, n, 4, z) for _ in range(repeat)]
-    _seq, par = four_tires(n // 2, repeat)
-    wall = statistics.median(r["wall_us"] for r in cosim)
-    sec = (f"four tires, no body: rough road at 60 km/h, 1 ms steps (the vehicle's budget: real-time factor <= 0.5, "
-           f"stretch 0.25, for tires + body), median of {repeat} (1-min load average {os.getloadavg()[0]:.1f})")
-    return [Figure("libcosim, 4 tires: real-time factor", 1e-6 * wall / STEP, "-", 0.5, section=sec),
-            Figure("libcosim, 4 tires: CPU time per step (all threads)",
-                   statistics.median(r["cpu_us"] for r in cosim), "us", section=sec),
-            Figure("fmpy, 4 tires in 4 threads: real-time factor", statistics.median(par) / ((n // 2) * STEP), "-",
-                   0.5, section=sec),
-            Figure("budget per tire step at the goal (0.5 ms of wall time per 1 ms step, 4 tires, 2 cores)",
-                   0.5 * STEP / 4 * 2 * 1e6, "us", section=sec)]
+    duration, repeat = (1.0, 1) if quick else (3.0, 3)
+    runs: dict[tuple, list[float]] = {}
+    for _ in range(repeat):
+        for key in (("libcosim", None), ("project", None), ("libcosim", 360)):
+            runs.setdefault(key, []).append(run_vehicle(key[0], duration, key[1])["real_time_factor"])
+    control = trivial_ratio_control(args)
+    med = {k: statistics.median(v) for k, v in runs.items()}
+    sec = (f"full vehicle (body + 4 tires), {VEHICLE_SCENARIO} (4 mm random road, 60 km/h), 1 ms, {duration:g} s, "
+           f"fresh processes, median of {repeat} interleaved runs ({os.cpu_count()} cores; 1-min load average "
+           f"{os.getloadavg()[0]:.1f}); libcosim runs its FMUs in hardware_concurrency - 1 worker threads, 1 here")
+    return [Figure("libcosim, tires on 180 nodes: real-time factor", med[("libcosim", None)], "-", 0.5, section=sec),
+            Figure("project master, tires on 180 nodes: real-time factor", med[("project", None)], "-", 0.5,
+                   section=sec),
+            Figure("libcosim, tires on the thesis's 360 nodes: real-time factor", med[("libcosim", 360)], "-",
+                   section=sec),
+            Figure("control: one TireRing flat-road step through fmpy (about 25 us on a quiet machine)", control,
+                   "us", section=sec)]
+
+
+def trivial_ratio_control(args=None) -> float:
+    """The flat-road tire step [us] of :func:`~tire_fmu.studies.bench.trivial_ratio_figures` (the control)."""
+    from .bench import trivial_ratio_figures
+
+    return next(f.value for f in trivial_ratio_figures(args) if f.name == "tire flat-road step")
 
 
 BENCHMARKS.update({
