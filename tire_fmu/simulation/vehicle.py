@@ -21,7 +21,6 @@ algorithms; ``gauss_seidel``: in document order, body first, so the tires see th
 
 from __future__ import annotations
 
-import os
 import threading
 import time
 from pathlib import Path
@@ -39,6 +38,12 @@ TIRE_TO_BODY = ("Fx", "Fy", "Fz", "Mx", "My", "Mz")
 SPIN_LINKS = {"torque": (("wheel_torque", "drive_torque"), ("omega", "omega")),
               "speed": (("spin_speed", "spin_speed"), ("My", "My"))}
 MASTERS = ("project", "libcosim", "ecospy")
+#: the project master's Jacobi step threads by default: 1 (sequential).  Measured on the shared 2-core machine, the
+#: rough-road vehicle at 180 nodes, 3 s: 2 threads gave a real-time factor of 0.90 / 0.93 against 0.64 / 0.55
+#: sequential (process CPU time 1.27 / 1.31 against 1.05 / 0.65 per simulated second): the tires' GIL-held parts
+#: (the FMI and Python layers around the compiled step, and the body's Python step) serialise, and the hand-overs
+#: cost more than the parallel kernels gain (README "A vehicle in 5 minutes")
+DEFAULT_STEP_THREADS = 1
 COUPLINGS = ("jacobi", "gauss_seidel")
 
 
@@ -163,7 +168,7 @@ class ProjectMaster:
         if coupling not in COUPLINGS:
             raise ValueError(f"coupling = {coupling!r} must be one of {COUPLINGS}")
         if threads is None:
-            threads = min(2, os.cpu_count() or 1)
+            threads = DEFAULT_STEP_THREADS
         if not (isinstance(threads, int) and 1 <= threads <= 64):
             raise ValueError(f"threads = {threads!r} must be an integer in [1, 64]")
         self.system = read_package(package)
@@ -328,7 +333,7 @@ def run_package(package: str | Path, duration: float, dt: float, record: Sequenc
                 coupling: str = "jacobi", threads: int | None = None) -> dict[str, Any]:
     """Run an SSP package in one of :data:`MASTERS`; returns the recorded signals (``component.variable`` ->
     (n + 1,), sample 0 after initialisation), ``time`` and ``stepping_s`` (wall time of the stepping) [s].
-    ``threads``: the project master's Jacobi step threads (default min(2, CPU count); 1: sequential)."""
+    ``threads``: the project master's Jacobi step threads (default :data:`DEFAULT_STEP_THREADS`; 1: sequential)."""
     if master == "project":
         pm = ProjectMaster(package, coupling, threads)
         try:
@@ -372,8 +377,12 @@ def _run_libcosim(package, duration: float, dt: float, record: Sequence[str]) ->
         obs.start_time_series(*index[item], CosimVariableType.REAL)
     t0 = time.perf_counter()
     ok = ex.step(1)                                            # initialisation + the first step
+    t1 = time.perf_counter()
     ok = ok and ex.simulate_until(int(round(duration * 1e9)))
-    stepping = time.perf_counter() - t0
+    t2 = time.perf_counter()
+    # the stepping's wall time, as the other masters': libcosim initialises the FMUs in its first step, so that
+    # step's time is the initialisation's, and the stepping is the other n - 1 steps' time scaled to n
+    stepping = (t2 - t1) * n / (n - 1) if n > 1 else t2 - t0
     if not ok:
         raise RuntimeError(f"libcosim stopped before t = {duration} s (see its log)")
     out: dict[str, Any] = {}
@@ -385,6 +394,7 @@ def _run_libcosim(package, duration: float, dt: float, record: Sequence[str]) ->
         out[item] = np.asarray(list(values) + list(last), dtype=float)
         out["time"] = np.asarray(list(times) + list(last_t), dtype=float) * 1e-9
     out["stepping_s"] = stepping
+    out["initialise_s"] = t1 - t0
     return out
 
 

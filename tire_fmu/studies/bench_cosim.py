@@ -196,6 +196,51 @@ def thread_figures(args=None) -> list[Figure]:
                    section=sec)]
 
 
+def c_host_thread_figures(args=None) -> list[Figure]:
+    """Four tires in four pthreads of a C master (``benchmarks/threads_host.c``, built with gcc) against one after the
+    other, with its GIL-free control in the same pairs: the FMU's own thread scaling, without fmpy's GIL hand-overs
+    around every FMI call of every thread."""
+    import shutil
+    import sysconfig
+    import tempfile
+    import zipfile
+    from pathlib import Path
+
+    import fmpy
+
+    from ..simulation.fmu_cache import ensure_fmu
+
+    src = Path(__file__).resolve().parents[2] / "benchmarks" / "threads_host.c"
+    lib = Path(sysconfig.get_config_var("LIBDIR") or "") / (sysconfig.get_config_var("INSTSONAME") or "")
+    if shutil.which("gcc") is None or not src.is_file() or not lib.is_file():
+        return [Figure("C master: 4 tires in 4 threads / one after the other (needs gcc, the source checkout and a "
+                       "shared libpython)", float("nan"), "x", section="C master threads: not run")]
+    quick = getattr(args, "quick", False)
+    n, pairs = (150, 3) if quick else (400, 5)
+    fmu, z = ensure_fmu(), axle_height()
+    with tempfile.TemporaryDirectory(prefix="tire_threads_host_") as tmp:
+        exe, folder = Path(tmp) / "threads_host", Path(tmp) / "fmu"
+        subprocess.run(["gcc", "-std=c99", "-O2", f"-I{Path(fmpy.__file__).parent / 'c-code'}", str(src), "-o",
+                        str(exe), "-ldl", "-lpthread", "-lm"], check=True, capture_output=True, text=True)
+        with zipfile.ZipFile(fmu) as zf:
+            zf.extractall(folder)
+        env = {**os.environ, "PYTHONHOME": sys.base_prefix, "PYTHONPATH": sysconfig.get_paths()["purelib"]}
+        proc = subprocess.run([str(exe), str(folder), str(lib), ROUGH_ROAD, repr(z), repr(SPEED), "4", str(n),
+                               str(pairs)], capture_output=True, text=True, env=env, timeout=1800)
+    rows = [[float(x) for x in line.split()[1:]] for line in proc.stdout.splitlines() if line.startswith("PAIR ")]
+    if proc.returncode != 0 or not rows:
+        raise RuntimeError(f"threads_host failed (exit {proc.returncode}): {proc.stderr[-2000:]}")
+    sec = (f"four tires in a C master's pthreads (benchmarks/threads_host.c), rough road at 60 km/h, {n} steps each, "
+           f"median of {len(rows)} interleaved pairs ({os.cpu_count()} cores; 1-min load average "
+           f"{os.getloadavg()[0]:.1f})")
+    return [Figure("control: a GIL-free latency-bound chain in 4 pthreads / one after the other (2 on two free "
+                   "cores)", statistics.median(r[2] / r[3] for r in rows), "x", section=sec),
+            Figure("C master: 4 tires in 4 threads / one after the other", statistics.median(r[0] / r[1] for r in rows),
+                   "x", 1.6, ">=", section=sec),
+            Figure("C master, 4 tires sequential: wall time per tire step", 1e6 * statistics.median(
+                r[0] for r in rows) / (4 * n), "us", section=sec)]
+
+
 #: the full vehicle of the real-time goal (issue 23 item 4): the rough-road scenario, whose tires run 180 ring nodes
 VEHICLE_SCENARIO = "vehicle_rough_road"
 
@@ -271,4 +316,5 @@ BENCHMARKS.update({
     "masters": lambda args: (master_figures(args), []),
     "vehicle_threads": lambda args: (thread_figures(args), []),
     "vehicle_rtf": lambda args: (rtf_figures(args), []),
+    "vehicle_threads_c": lambda args: (c_host_thread_figures(args), []),
 })
