@@ -57,8 +57,8 @@ from ..parameters import TireParameters
 from ..parameters.out_of_plane import derive_out_of_plane
 from ..physics import out_of_plane as op
 from ..physics import ring_step as rs
-from ..physics.out_of_plane import L_BAD, L_CAM, L_CODE, L_DT, L_SCALE, L_VY, L_YAW, layer_kernel
-from ..physics.rigid_ring import P_FXS, P_MU
+from ..physics.out_of_plane import L_BAD, L_CAM, L_CODE, L_DT, L_FY, L_SCALE, L_VY, L_YAW, layer_kernel
+from ..physics.rigid_ring import P_FXS, P_FYL, P_MU, P_VSY
 from .config import ModelConfig
 from .coupled import CoupledTireModel
 
@@ -196,7 +196,8 @@ class OutOfPlaneTireModel:
         speed = float(self.inner._st[rs.IN_V])
         info = op.layer_kernel(self.inner._st, self.inner.output_vector, self._y, self._u, self._x, self._fz,
                                self._fx0, self._pv, self._fo, lay, self._work, self.output_vector,
-                               *self._solve_arrays(speed), self.inner.road_contact.route_for(speed).table.tab)
+                               *self._solve_arrays(speed), self.inner.road_contact.route_for(speed).table.tab,
+                               self.inner._pv)
         if info != 0:
             self._y[:] = self._y_old
             raise RuntimeError("out-of-plane layer: singular integrator matrix")
@@ -256,7 +257,7 @@ class OutOfPlaneTireModel:
         limit, starts from zero)."""
         vy, cam, r, ms = self._check_layer(lateral_velocity, camber, yaw_rate, mu_scale)
         self._set_friction(ms)
-        self.inner._pv[P_FXS] = 1.0
+        self.inner._pv[[P_FXS, P_FYL, P_VSY]] = (1.0, 0.0, 0.0)      # the in-plane static state: pure slip
         self.inner.initialise(axle_x=axle_x, axle_z=axle_z, speed=speed, road_height=road_height,
                               drive_torque=drive_torque, time=time)
         self.inner.output_vector[:] = self.inner._w[rs.W_OUT:rs.W_OUT + rs.N_OUT]
@@ -310,6 +311,8 @@ class OutOfPlaneTireModel:
         if mu_scale != self._layer_in[3]:
             self._set_friction(mu_scale)
         inner._pv[P_FXS] = lay[L_SCALE]
+        inner._pv[P_FYL] = lay[L_FY]
+        inner._pv[P_VSY] = lateral_velocity
         code = inner.advance(dt, road_height, axle_x, axle_z, speed, drive_torque, checked=checked)
         self._layer_in = [lateral_velocity, camber, yaw_rate, mu_scale]
         # _run_layer, inline (the FMU's hot path)
@@ -326,7 +329,7 @@ class OutOfPlaneTireModel:
         rd, res, out_a, out_node, phi = self._solve
         if layer_kernel(inner._st, inner.output_vector, y, self._u, self._x, self._fz, self._fx0, self._pv,
                         self._fo, lay, self._work, self.output_vector, rd, res, out_a, out_node, phi,
-                        route.table.tab) != 0:
+                        route.table.tab, inner._pv) != 0:
             y[:] = self._y_old
             raise RuntimeError("out-of-plane layer: singular integrator matrix")
         out = self.output_vector

@@ -134,8 +134,9 @@ from ..numerics._jit import LAPACK_GESV, LAPACK_INT, inline_kernel, kernel
 from .friction import mu_kernel
 from .contact_kernel import (OUT_PS as _OUT_PS, RESULT_FZ as _RES_FZ, RESULT_LENGTH as _RES_LEN,
                              RESULT_NA as _RES_NA, RESULT_STATUS as _RES_STATUS, STATUS_SETTLED as _SETTLED)
-from .rigid_ring import C_FZ as _C_FZ, C_K as _C_K, C_LEN as _C_LEN, C_N as _C_N, F_S as _F_S, OMEGA_B as _OMEGA_B
-from .ring_step import (AXLE_VZ as _RS_AXLE_VZ, C as _RS_C, IN_AZ as _RS_IN_AZ, IN_RH as _RS_IN_RH,
+from .rigid_ring import (C_FZ as _C_FZ, C_K as _C_K, C_LEN as _C_LEN, C_N as _C_N, F_CX as _F_CX, F_S as _F_S,
+                         OMEGA_B as _OMEGA_B, VX as _VX, slip_velocity)
+from .ring_step import (AXLE_VX as _RS_AXLE_VX, AXLE_VZ as _RS_AXLE_VZ, C as _RS_C, IN_AZ as _RS_IN_AZ, IN_RH as _RS_IN_RH,
                         IN_TIME as _RS_IN_TIME, IN_V as _RS_IN_V, R_BAND_M as _RS_BAND_M, R_DPHI as _RS_DPHI, R_RE as _RS_RE,
                         R_ROUTE as _RS_ROUTE, ROUTE_SAMPLED as _RS_SAMPLED, T as _RS_T, Y as _RS_Y)
 from .ring_step import (N_TAB_SHAPE as _RS_NSHAPE, TAB_FZ as _RS_TAB_FZ, TAB_SET as _RS_TAB_SET,
@@ -151,9 +152,11 @@ N_STATES = 8
  P_TAIR, P_MUK, P_VMU, P_MUFZ, P_FZ0) = range(21)
 N_PARAMS = 21
 
-#: Entries of the input vector (:class:`WheelInputs` and the contact scalars).
-(U_V, U_VY, U_RA, U_PA, U_GA, U_OMEGA, U_KAPPA, U_RL, U_FZ, U_LEN, U_KZ, U_XC, U_DX) = range(13)
-N_INPUTS = 13
+#: Entries of the input vector (:class:`WheelInputs` and the contact scalars).  U_VSX: the longitudinal sliding
+#: speed [m/s] of the friction law (the in-plane contact's slip velocity in the model, ``layer_kernel``; -kappa V of
+#: the wheel inputs standing alone, :meth:`OutOfPlaneRing.input_vector`).
+(U_V, U_VY, U_RA, U_PA, U_GA, U_OMEGA, U_KAPPA, U_RL, U_FZ, U_LEN, U_KZ, U_XC, U_DX, U_VSX) = range(14)
+N_INPUTS = 14
 
 #: Entries of the footprint kernel's outputs and of the columns of its derivatives.
 O_FY, O_MZ, O_FX, O_MX, O_FXP, O_SLIDE = range(6)
@@ -400,7 +403,7 @@ def rhs_kernel(y, u, x, fz, fx0, pv, f, J, fo):
     """f(y) = dy/dt and df/dy of the out-of-plane rigid ring with the footprint brush (compiled, GIL released).
 
     Args:
-        y: state (Y_B ...), shape (8,); u: inputs (U_V ...), shape (13,); x, fz, fx0: the footprint's nodes
+        y: state (Y_B ...), shape (8,); u: inputs (U_V ...), shape (14,); x, fz, fx0: the footprint's nodes
             (:class:`Footprint`), shape (n,); pv: parameters (P_MB ...), shape (17,).
         f: output (8,); J: output (8, 8); fo: output (N_OUT,), the footprint forces (:func:`footprint_kernel`).
     """
@@ -423,9 +426,10 @@ def rhs_kernel(y, u, x, fz, fx0, pv, f, J, fo):
     if a > 0.0:
         d = np.zeros((4, N_DERIV))
         # the friction law shared with the in-plane brush (issue 24, :mod:`.friction`) at the combined sliding speed
-        # of the wheel's kinematic slips, sqrt((kappa V)^2 + V_y^2) (the combined-slip brush of Pacejka 3rd ed. Ch. 3
-        # slides at one speed): inputs only, so J stays exact
-        mu = friction_of(pv, Fz, math.hypot(u[U_KAPPA] * u[U_V], u[U_VY]))
+        # sqrt(V_sx^2 + V_y^2) of the in-plane contact's slip velocity and the wheel's lateral velocity, the speed at
+        # which the in-plane brush takes it too (``rigid_ring.combined_tread_force_kernel``: one friction limit; the
+        # combined-slip brush of Pacejka 3rd ed. Ch. 3 slides at one speed): inputs only, so J stays exact
+        mu = friction_of(pv, Fz, math.hypot(u[U_VSX], u[U_VY]))
         footprint_kernel(x, fz, fx0, u[U_DX], u[U_XC], a, sgn, alpha, kappa_s, u[U_KAPPA], y_p, y_off, mu,
                          pv[P_CPY], pv[P_CPX], pv[P_W], fo, d)
         # chain rule to the state: alpha' <- F_a, kappa_s' <- F_phi, y_p and y_off <- gamma_b
@@ -703,9 +707,10 @@ def layer_step_kernel(y, u, x, fz, fx0, pv, dt, h_max, fo):
 #: in-plane step's code (0: its outputs finite), the combined-slip factor F_x / F_x^pure (out), 1 + index of the
 #: first non-finite layer output (out; 0: none), 1 when the footprint was the contact solve's node shape
 #: (:func:`solved_nodes_kernel`; out), 2 when it was the flat-road table's stored solve shape
-#: (:func:`table_nodes_kernel`), 0 the parabola
-L_KTX, L_RE, L_UNIFORM, L_H, L_DT, L_VY, L_CAM, L_YAW, L_CODE, L_SCALE, L_BAD, L_NODES = range(12)
-N_LAY = 12
+#: (:func:`table_nodes_kernel`), 0 the parabola; the footprint's lateral force F_y [N] for the in-plane friction
+#: circle (out; ``rigid_ring.P_FYL``)
+L_KTX, L_RE, L_UNIFORM, L_H, L_DT, L_VY, L_CAM, L_YAW, L_CODE, L_SCALE, L_BAD, L_NODES, L_FY = range(13)
+N_LAY = 13
 #: the layer's outputs after the in-plane ones in the output vector (:func:`layer_kernel`)
 N_LAYER_OUT = 6
 #: the low-speed floor [m/s] of the reported slips' denominator: alpha = -atan(V_y / max(|V|, V_LOW)) and
@@ -740,14 +745,36 @@ def brush_footprint_kernel(Fz, length, K, n, rd, res, out_a, out_node, phi, tab,
 
 
 @kernel
-def layer_kernel(st, out_in, y, u, x, fz, fx0, pv, fo, lay, work, out, rd, res, out_a, out_node, phi, tab):
+def nominal_shear_kernel(F_cx, fz, fx0):
+    """Spread the flexible ring's nominal longitudinal force F_cx [N] over the footprint's segments in proportion to
+    their normal forces fz [N] (fx0 [N] written, sum F_cx; zeros without load).
+
+    Why (issue 22's one friction budget; a choice, the thesis is in-plane only): F_cx, the lagged Eq. (3.104)-(3.105)
+    force of the contact solve, is tread shear of the same footprint as the slip forces, so each element carries its
+    share before its slip deflection, g_x = f_x0,i / 2 + (c_px dx / 2) e_x, inside its own friction circle
+    (:func:`footprint_kernel`; Pacejka, Tire and Vehicle Dynamics, 3rd ed. 2012, Sec. 3.3: the combined-slip brush
+    limits the resultant shear of each element).  The share follows the pressure (one shear-to-normal ratio over the
+    footprint) because the in-plane brush budgets the *net* nominal force, F_max = mu F_z - sgn(F_s) F_cx
+    (:func:`~tire_fmu.physics.longitudinal.friction_kernel`): with this spread every element of a fully sliding
+    footprint has the same limit left, and the sum is that budget."""
+    tot = 0.0
+    for k in range(fz.shape[0]):
+        tot += fz[k]
+    for k in range(fz.shape[0]):
+        fx0[k] = F_cx * fz[k] / tot if tot > 0.0 else 0.0
+
+
+@kernel
+def layer_kernel(st, out_in, y, u, x, fz, fx0, pv, fo, lay, work, out, rd, res, out_a, out_node, phi, tab, pv_in):
     """The out-of-plane layer of one communication step after the in-plane step (``models/out_of_plane.py``), compiled.
 
     Reads the in-plane model's state st (``ring_step``'s layout: the contact at the last grid point, the belt's dz,
     omega_b and F_s, the axle height) and its outputs out_in; builds the inputs u and the footprint (x, fz): the
     contact solve's node shape (:func:`brush_footprint_kernel`: the compiled solve's, from the route vector rd and the
-    solver's res, out_a, out_node, phi, or the flat-road table tab's); advances y by dt
-    (:func:`layer_step_kernel`); writes the combined-slip factor lay[L_SCALE] = F_x / F_x^pure in [0, 1] (exactly 1
+    solver's res, out_a, out_node, phi, or the flat-road table tab's) with the in-plane nominal force as its shear
+    (:func:`nominal_shear_kernel`), and the friction law's sliding speed from the in-plane slip velocity (the in-plane
+    parameter vector pv_in: R_e(F_z)); advances y by dt (:func:`layer_step_kernel`); writes the footprint's F_y
+    (lay[L_FY]) and the combined-slip factor lay[L_SCALE] = F_x / F_x^pure in [0, 1] (exactly 1
     within 1e-12 of 1: the rows' lateral contributions cancel there only to rounding, and 1 keeps the in-plane step
     bit-identical); and the outputs (out_in, then F_y, M_x, M_z at the wheel centre, alpha, kappa, the brush's
     camber) into work, copied to out when lay[L_CODE] == 0 and all are finite (else lay[L_BAD]).
@@ -775,7 +802,9 @@ def layer_kernel(st, out_in, y, u, x, fz, fx0, pv, fo, lay, work, out, rd, res, 
         u[U_LEN] = length
         u[U_KZ] = abs(K)
         u[U_DX] = length / x.shape[0]
+        u[U_VSX] = slip_velocity(pv_in, V, st[_RS_Y + _VX], st[_RS_AXLE_VX], u[U_OMEGA], Fz, n)[0]
         brush_footprint_kernel(Fz, length, K, n, rd, res, out_a, out_node, phi, tab, x, fz, u, lay)
+        nominal_shear_kernel(st[_RS_Y + _F_CX], fz, fx0)
         info = layer_step_kernel(y, u, x, fz, fx0, pv, lay[L_DT], lay[L_H], fo)
         s = 1.0
         if fo[O_FXP] != 0.0:
@@ -785,11 +814,13 @@ def layer_kernel(st, out_in, y, u, x, fz, fx0, pv, fo, lay, work, out, rd, res, 
             else:
                 s = min(max(s, 0.0), 1.0)
         lay[L_SCALE] = s
+        lay[L_FY] = fo[O_FY]
     else:
         # airborne: the brush forces decay (rhs_kernel's airborne branch)
         info = layer_step_kernel(y, u, x[:0], fz[:0], fx0[:0], pv, lay[L_DT], lay[L_H], fo)
         fo[:] = 0.0
         lay[L_SCALE] = 1.0
+        lay[L_FY] = 0.0
         lay[L_NODES] = 0.0
     no = out_in.shape[0]
     for k in range(no):
@@ -867,6 +898,7 @@ class OutOfPlaneRing:
         u = np.zeros(N_INPUTS)
         u[[U_V, U_VY, U_RA, U_PA, U_GA, U_OMEGA, U_KAPPA, U_RL]] = (w.V, w.V_y, w.r_a, w.p_a, w.gamma_a, w.Omega,
                                                                     w.kappa, w.R_l)
+        u[U_VSX] = -w.kappa * w.V                    # the steady slip velocity of the slip kappa (no in-plane state)
         if fp is not None and len(fp.x):
             u[[U_FZ, U_LEN, U_KZ, U_XC, U_DX]] = (fp.Fz, 2.0 * fp.a, fp.K_z, fp.x_c, fp.node_length)
         return u

@@ -47,9 +47,13 @@ N_STATES = 9
 #: the friction law's kinetic ratio [-], decay speed [m/s], load slope [-] and nominal load [N] (:mod:`.friction`), and
 #: the effective rolling radius law R_e(F_z) = a - b atan(c F_z) - d F_z of the brush slip (a [m], b [m], c [1/N],
 #: d [m/N]; :func:`rolling_radius_kernel`; issue 24).  P_RE is the lever arm of the tread force (Eq. 3.112).
+#: P_FYL, P_VSY (issue 22, the whole contact force in one friction circle; both exactly 0 in plane): the lateral
+#: contact force [N] of the out-of-plane footprint brush of the last communication step, and the lateral sliding
+#: speed [m/s] of the wheel (its lateral velocity) that the friction law adds to the longitudinal one
+#: (:func:`combined_tread_force_kernel`).
 (P_MB, P_KBX, P_CBX, P_KBZ, P_CBZ, P_KBT, P_CBT, P_IBY, P_IAY, P_RE, P_G, P_TAIR, P_KTX, P_CRR,
- P_MU, P_FXS, P_CCZ, P_IMB, P_IMBA, P_MUK, P_VMU, P_MUFZ, P_FZ0, P_REA, P_REB, P_REC, P_RED) = range(27)
-N_PARAMS = 27
+ P_MU, P_FXS, P_CCZ, P_IMB, P_IMBA, P_MUK, P_VMU, P_MUFZ, P_FZ0, P_REA, P_REB, P_REC, P_RED, P_FYL, P_VSY) = range(29)
+N_PARAMS = 29
 
 #: Entries of the contact vector of the kernels (the fields of :class:`ContactForces`, n as a float).
 C_FZ, C_FXN, C_MY, C_LEN, C_K, C_N = range(6)
@@ -180,6 +184,7 @@ class RigidRing:
         pv[[P_RE, P_G, P_TAIR, P_KTX, P_CRR, P_MU]] = (self.R_e, self.gravity, self.airborne_time, self.k_tx,
                                                        self.C_rr, p.mu)
         pv[P_FXS] = 1.0                              # no out-of-plane slip: the pure longitudinal brush
+        pv[[P_FYL, P_VSY]] = 0.0                     # no lateral force, no lateral sliding (issue 22)
         pv[[P_CCZ, P_IMB, P_IMBA]] = (p.c_cz, p.imbalance, p.imbalance_angle)     # issue 24 (0: the former model)
         pv[[P_MUK, P_VMU, P_MUFZ, P_FZ0]] = (p.mu_kinetic_ratio, p.mu_decay_speed, p.mu_load_slope, p.F_z0)
         pv[[P_REA, P_REB, P_REC, P_RED]] = self.rolling_radius
@@ -417,20 +422,61 @@ def tread_force_kernel(pv, F_cx, F_s, Fz, n, v_s):
 
 @kernel
 def combined_tread_force_kernel(pv, F_cx, F_s, Fz, n, v_s):
-    """:func:`tread_force_kernel` with the slip force F_slip scaled by the combined-slip factor pv[P_FXS] (issue 22).
+    """:func:`tread_force_kernel` inside the friction circle it shares with the lateral contact force (issue 22).
 
-    F_x = F_cx + s F_slip with s = F_x / F_x^pure of the out-of-plane brush of the last communication step
-    (:mod:`tire_fmu.models.out_of_plane`); s == 1 (no side slip or camber, or no out-of-plane layer) returns
+    The whole contact force (F_x, F_y) shares one friction limit (Pacejka, Tire and Vehicle Dynamics, 3rd ed. 2012,
+    Sec. 3.3, combined slip of the brush: one Coulomb limit on the resultant shear of each tread element; isotropic
+    friction, so a circle, not an ellipse).  With the out-of-plane layer's footprint brush of the last communication
+    step (``tire_fmu.physics.out_of_plane``; lagged one step, explicit coupling):
+
+    1. one sliding speed: the friction law takes the combined v = hypot(v_s, V_y) of the longitudinal slip velocity
+       v_s and the wheel's lateral velocity V_y = pv[P_VSY] (the footprint brush takes the same);
+    2. the nominal force F_cx of the flexible ring (Eq. 3.104) uses the budget first, element by element: the
+       footprint carries it as shear of its elements ahead of their slip deflection (``nominal_shear_kernel``), and
+       the whole tread force F_cx + F_slip is scaled by the footprint's s = F_x / F_x^pure = pv[P_FXS] (an element
+       that slides under the lateral deflection scales its nominal shear with its slip shear);
+    3. the resultant is then clipped to the circle: abs(F_x) <= sqrt((mu F_z)^2 - F_y^2) with F_y = pv[P_FYL]
+       (the footprint's lateral force, which is inside the circle element by element).  Why the clip: the in-plane
+       brush is Pacejka's closed form over the parabola, the footprint brush runs on the contact solve's flatter
+       pressure, whose leading elements still adhere at the parabola's full-sliding slip, so F_x^pure there is
+       below mu F_z while the in-plane force saturates at it, and s alone let the resultant reach 1.010 mu F_z
+       (combined_slip, constant mu, 8 deg, kappa = 0.2).  The clip takes the remainder of the circle for F_x: the
+       lateral force, which the lateral brush builds on the same elements first, keeps its value.
+
+    s == 1, F_y == 0 and V_y == 0 (no side slip or camber, or no out-of-plane layer) return
     :func:`tread_force_kernel`'s numbers untouched, so the in-plane model stays bit-identical.
     """
-    Fx, dF_cx, dF_s, dFz, dv, sliding = tread_force_kernel(pv, F_cx, F_s, Fz, n, v_s)
+    v_y = pv[P_VSY]
+    v_c = math.hypot(v_s, v_y) if v_y != 0.0 else v_s
+    Fx, dF_cx, dF_s, dFz, dv, sliding = tread_force_kernel(pv, F_cx, F_s, Fz, n, v_c)
+    dvc = v_s / v_c if (v_y != 0.0 and v_c > 0.0) else 1.0       # dv_c / dv_s
+    if v_y != 0.0:
+        dv = dv * dvc
     s = pv[P_FXS]
     if s != 1.0:
-        Fx = F_cx + s * (Fx - F_cx)
-        dF_cx = 1.0 + s * (dF_cx - 1.0)
+        Fx = s * Fx
+        dF_cx = s * dF_cx
         dF_s = s * dF_s
         dFz = s * dFz
         dv = s * dv
+    F_y = pv[P_FYL]
+    if F_y != 0.0 and n != 0.0:
+        mu, dmu_dFz, dmu_dv = friction_of(pv, Fz, v_c)
+        Fz_p = max(Fz, 0.0)
+        R = mu * Fz_p
+        lim = math.sqrt(max(R * R - F_y * F_y, 0.0))
+        if abs(Fx) > lim:
+            sg = math.copysign(1.0, Fx)
+            Fx = sg * lim
+            dF_cx = 0.0
+            dF_s = 0.0
+            if lim > 0.0:
+                dR_dFz = (mu + dmu_dFz * Fz_p) if Fz > 0.0 else 0.0
+                dFz = sg * R * dR_dFz / lim
+                dv = sg * R * dmu_dv * Fz_p * dvc / lim
+            else:
+                dFz = 0.0
+                dv = 0.0
     return Fx, dF_cx, dF_s, dFz, dv, sliding
 
 

@@ -3,11 +3,18 @@
 The rig is ``slip_sweep``'s (a PI controller on the rim spin through the FMU's ``drive_torque`` input holds the slip
 ratio kappa = (R_e omega - V) / V, R_e = V / omega of free rolling at alpha = 0), with the slip angle held through
 ``lateral_velocity`` (V_y = -V tan alpha) and the axle at the free-rolling height of the load.  Each slip ratio is
-ramped to, held for ``hold_s`` and averaged over its last ``average_s``.  The brush shares one friction circle per
-tread element between the lateral and the longitudinal deflection (``physics/out_of_plane.py``), and the in-plane
-slip force takes the footprint's F_x / F_x^pure, lagged one communication step (``models/out_of_plane.py``), so the
-resultant sqrt(F_x^2 + F_y^2) stays at or below mu F_z and F_y falls as |kappa| grows (Pacejka, Tire and Vehicle
-Dynamics, 3rd ed. 2012, Sec. 3.3).
+ramped to, held for ``hold_s`` and averaged over its last ``average_s``.  The whole contact force shares one friction
+circle: the brush shares it per tread element between the lateral deflection, the longitudinal one and the flexible
+ring's nominal shear (``physics/out_of_plane.py``), and the in-plane tread force takes the footprint's
+F_x / F_x^pure and the rest of the circle that the footprint's F_y leaves, lagged one communication step
+(``physics/rigid_ring.py``'s ``combined_tread_force_kernel``), so the resultant sqrt(F_x^2 + F_y^2) stays at or below
+mu(F_z, v_s) F_z and F_y falls as |kappa| grows (Pacejka, Tire and Vehicle Dynamics, 3rd ed. 2012, Sec. 3.3).
+
+The friction limit of each point is reported against the parameter set's mu (``resultant_over_mu_Fz_max``) and
+against the friction law's mu(F_z, v_s) (``resultant_over_mu_law_Fz_max``, :mod:`tire_fmu.physics.friction`) at the
+point's measured F_z and the combined sliding speed v_s = sqrt(V_sx^2 + V_y^2) the model's brushes take: the steady
+contact slip velocity V_sx = V - R_e(F_z) omega with the effective rolling radius law R_e(F_z) of the brush slip
+(:func:`tire_fmu.models.rolling_radius.rolling_radius_law`) and V_y = -V tan(alpha).
 """
 
 from __future__ import annotations
@@ -17,7 +24,9 @@ from pathlib import Path
 
 import numpy as np
 
+from ..models.rolling_radius import law, rolling_radius_law
 from ..parameters import load_parameter_set
+from ..physics.friction import friction_coefficient
 from ..simulation.backends import make_runner
 from . import keys
 from . import schema as sc
@@ -57,7 +66,9 @@ def run(spec: dict, out_dir: Path, name: str, backend: str = "fmu") -> dict:
 
     Returns:
         JSON summary: ``Fx_N``, ``Fy_N``, ``Fz_N`` (flat lists over all points, slip angle major), ``mu``, and per
-        point ``slip_angle_deg``, ``slip_ratio`` (measured), ``slip_ratio_target``; ``resultant_over_mu_Fz_max``.
+        point ``slip_angle_deg``, ``slip_ratio`` (measured), ``slip_ratio_target``, ``mu_law`` (mu(F_z, v_s) of the
+        friction law, module docstring), ``sliding_speed_m_per_s``; ``resultant_over_mu_Fz_max`` (against ``mu``)
+        and ``resultant_over_mu_law_Fz_max`` (against ``mu_law``).
     """
     spec = sc.validate(spec, SCHEMA)
     rig, slip, ctl, sim = spec["rig"], spec["slip"], spec["controller"], spec["simulation"]
@@ -84,12 +95,14 @@ def run(spec: dict, out_dir: Path, name: str, backend: str = "fmu") -> dict:
                 integral += e * dt
                 o = stand.step(drive_torque=ctl["kp"] * e + ctl["ki"] * integral)
                 if i >= n_ramp + n_hold - n_avg:
-                    rows.append((R_e * o["omega"] / speed - 1.0, o["Fx"], o["Fy"], o["Fz"], o["Mz"]))
+                    rows.append((R_e * o["omega"] / speed - 1.0, o["Fx"], o["Fy"], o["Fz"], o["Mz"], o["omega"]))
             now = target
             m = np.mean(np.array(rows), axis=0)
             points.append({"alpha_deg": alpha, "target": target, "slip": float(m[0]), "Fx": float(m[1]),
-                           "Fy": float(m[2]), "Fz": float(m[3]), "Mz": float(m[4])})
+                           "Fy": float(m[2]), "Fz": float(m[3]), "Mz": float(m[4]),
+                           **_friction_law(params, speed, vy, float(m[3]), float(m[5]))})
     resultant = [math.hypot(p["Fx"], p["Fy"]) / (params.mu * p["Fz"]) for p in points]
+    resultant_law = [math.hypot(p["Fx"], p["Fy"]) / (p["mu_law"] * p["Fz"]) for p in points]
     csv_path, png_path = out_dir / f"{name}.csv", out_dir / f"{name}.png"
     write_table(csv_path, ["slip_angle_deg", "slip_ratio_target", "slip_ratio", "Fx_N", "Fy_N", "Fz_N", "Mz_Nm"],
                 [(p["alpha_deg"], p["target"], p["slip"], p["Fx"], p["Fy"], p["Fz"], p["Mz"]) for p in points])
@@ -101,17 +114,30 @@ def run(spec: dict, out_dir: Path, name: str, backend: str = "fmu") -> dict:
         "slip_ratio": [p["slip"] for p in points],
         "Fx_N": [p["Fx"] for p in points], "Fy_N": [p["Fy"] for p in points], "Fz_N": [p["Fz"] for p in points],
         "Mz_Nm": [p["Mz"] for p in points],
+        "mu_law": [p["mu_law"] for p in points],
+        "sliding_speed_m_per_s": [p["v_s"] for p in points],
         "resultant_over_mu_Fz_max": max(resultant),
+        "resultant_over_mu_law_Fz_max": max(resultant_law),
         "files": files_written(csv_path, png_path),
     }
     _plot(png_path, summary)
     return summary
 
 
+def _friction_law(params, speed: float, vy: float, Fz: float, omega: float) -> dict:
+    """{"mu_law": mu(F_z, v_s) [-], "v_s": v_s [m/s]} of the friction law at the point's load F_z [N] and spin omega
+    [rad/s] (module docstring: v_s = hypot(V - R_e(F_z) omega, V_y))."""
+    v_s = math.hypot(speed - float(law(Fz, *rolling_radius_law(params))) * omega, vy)
+    mu = friction_coefficient(params.mu, params.mu_kinetic_ratio, params.mu_decay_speed, params.mu_load_slope,
+                              params.F_z0, Fz, v_s).mu
+    return {"mu_law": float(mu), "v_s": float(v_s)}
+
+
 def summary_lines(s: dict) -> list[str]:
     head = [f"{s['scenario']} (combined_slip, {s['backend']} backend, parameter set {s['parameter_set']}): "
             f"{fmt(s['load_N'])} N, {s['speed_kmh']:g} km/h, mu = {fmt(s['mu'])}, "
-            f"max sqrt(Fx^2 + Fy^2) / (mu Fz) = {s['resultant_over_mu_Fz_max']:.4f}"]
+            f"max sqrt(Fx^2 + Fy^2) / (mu Fz) = {s['resultant_over_mu_Fz_max']:.4f}, "
+            f"/ (mu(Fz, v_s) Fz) = {s['resultant_over_mu_law_Fz_max']:.6f}"]
     rows = list(zip(s["slip_angle_deg"], s["slip_ratio"], s["Fx_N"], s["Fy_N"]))
     return head + table_lines(("alpha [deg]", "kappa [-]", "Fx [N]", "Fy [N]"), rows, digits=4)
 
