@@ -201,3 +201,40 @@ def test_contact_point_is_the_pressure_centre_under_the_wheel(params):
     assert shifted.contact_point_y == 1.5 and shifted.contact_point_x == flat.contact_point_x
     R_l = cambered.belt_z - cambered.contact_point_z
     assert 0.0 < cambered.contact_point_y < R_l * math.tan(0.05)
+
+
+def _lateral_run(params, n=300, **config):
+    """2 deg at ~4 kN, 60 km/h: (F_y per step, the footprint source per step: 1 the contact solve's node shape, 2 the
+    flat table's stored solve shape, 0 Pacejka's parabola)."""
+    from tire_fmu.physics import out_of_plane as op
+    m = OutOfPlaneTireModel(params, ModelConfig(**config))
+    vy = -V * math.tan(math.radians(2.0))
+    m.initialise(axle_z=Z, speed=V, lateral_velocity=vy)
+    Fy, source = [], []
+    for _ in range(n):
+        m.advance(1e-3, 0.0, 0.0, Z, V, 0.0, lateral_velocity=vy)
+        Fy.append(m.output_value("Fy"))
+        source.append(float(m._lay[op.L_NODES]))
+    return np.array(Fy), np.array(source)
+
+
+def test_python_solved_routes_take_the_solve_node_shape(params):
+    """The routes whose contact the Python side solves (``contact_table = false``; trapezoidal cleats) give the brush
+    the solve's nodal pressure, not the parabola.  On a road flat to 0.1 um (random, rms 1e-7 m) the compiled route
+    solves every contact (ROUTE_SAMPLED) and ``contact_table = false`` solves the same contacts in Python with the same
+    kernel: F_y is the same at every step, bit for bit (before: the table's interpolated shape, 4.8e-6 apart).  On the
+    plain flat road the Python solve's F_y is within 1e-6 of the table route's (the table interpolates F_z and the
+    shape between its points: measured 4.6e-7).  On a trapezoidal cleat the footprint is the solve's on the cleat and
+    the table's on the level road, never the parabola (before: the parabola on the cleat)."""
+    road = "random:rms=1e-7,seed=1"
+    compiled, src_c = _lateral_run(params, road_profile=road)
+    python, src_p = _lateral_run(params, road_profile=road, contact_table=False)
+    assert set(src_c) == set(src_p) == {1.0}
+    assert np.array_equal(compiled, python)
+    table, src_t = _lateral_run(params)
+    flat_python, src_f = _lateral_run(params, contact_table=False)
+    assert set(src_t) == {2.0} and set(src_f) == {1.0}
+    assert np.max(np.abs(flat_python - table)) < 1e-6 * np.max(np.abs(table))
+    _, src_trap = _lateral_run(params, 200, road_profile=(
+        "trapezoidal_cleat:height=0.01,top_width=0.02,ramp_length=0.01,position=1.0"))
+    assert set(src_trap) == {1.0, 2.0}

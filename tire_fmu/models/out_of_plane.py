@@ -151,6 +151,7 @@ class OutOfPlaneTireModel:
             1.0 if self.inner.config.road_height_mode == "uniform" else 0.0, LAYER_STEP, 1.0)
         self.output_fields = OUTPUT_FIELDS
         self._route = None
+        self._caller_rd = None
         self._solve = ()
 
     def __getattr__(self, name):
@@ -229,12 +230,27 @@ class OutOfPlaneTireModel:
     def _solve_arrays(self, speed: float) -> tuple:
         """(route vector, results, contact positions, per-node output, node angles) of the contact solver at
         ``speed``, which the layer reads for the solve's node shape (:func:`~tire_fmu.physics.out_of_plane.
-        solved_nodes_kernel`); cached per route (the solver keeps these arrays)."""
+        solved_nodes_kernel`); cached per route (the solver keeps these arrays).
+
+        On a route whose contacts the Python side solves (``ROUTE_CALLER``, ``ROUTE_LEVEL``: trapezoidal and
+        half-round cleats, preview roads, ``contact_table = false``) the same solver's result arrays hold the last
+        Python solve (``RoadContact.contact`` -> ``ContactSolver.solve_band``), so the layer reads them as the
+        compiled route's: through a copy of the route vector marked sampled, with the band of that solve
+        (:meth:`~tire_fmu.physics.contact.ContactSolver.band_half_width`, updated per step in :meth:`advance`);
+        the kernel still takes the node shape only when the result is the last contact's, bit for bit."""
         route = self.inner.road_contact.route_for(speed)
         if route is not self._route:
             b = route.solver.kernel_buffers()
             self._route = route
-            self._solve = (route.rd, b[rs.CX_RES], b[rs.CX_OUT_A], b[rs.CX_OUT_NODE], b[rs.CX_PHI])
+            rd = route.rd
+            self._caller_rd = None
+            if rd[rs.R_ROUTE] != rs.ROUTE_SAMPLED:
+                rd = rd.copy()
+                rd[rs.R_ROUTE] = rs.ROUTE_SAMPLED
+                self._caller_rd = rd
+            self._solve = (rd, b[rs.CX_RES], b[rs.CX_OUT_A], b[rs.CX_OUT_NODE], b[rs.CX_PHI])
+        if self._caller_rd is not None:
+            self._caller_rd[rs.R_BAND_M] = route.solver.band_half_width
         return self._solve
 
     @property
@@ -324,7 +340,7 @@ class OutOfPlaneTireModel:
         y = self._y
         self._y_old[:] = y
         route = inner.road_contact.route_for(speed)
-        if route is not self._route:
+        if route is not self._route or self._caller_rd is not None:
             self._solve_arrays(speed)
         rd, res, out_a, out_node, phi = self._solve
         if layer_kernel(inner._st, inner.output_vector, y, self._u, self._x, self._fz, self._fx0, self._pv,

@@ -253,6 +253,12 @@ class ContactSolver:
                 self._lu_taa, self._lu_m, self._lu_piv, self._res, self._out_a,
                 self._out_node, self._r_out_cell)
 
+    @property
+    def band_half_width(self) -> int:
+        """Half-width m of the band of the last :meth:`solve_band` (the band whose nodes the result arrays of
+        :meth:`kernel_buffers` index), -1 before any; the compiled step's own solves do not set it."""
+        return -1 if self._band is None else int(self._band.m)
+
     def ensure_band_capacity(self, band: _Band) -> None:
         """Size the LU buffers for solves on ``band`` (what :meth:`solve_band` does before each solve)."""
         self._ensure_lu_capacity(9 * len(band.nodes) ** 2)
