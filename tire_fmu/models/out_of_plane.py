@@ -5,11 +5,12 @@ its compiled step is :mod:`tire_fmu.physics.ring_step`) and the out-of-plane rig
 (:mod:`tire_fmu.physics.out_of_plane`), as that module's *wiring plan* asks: a layer after the in-plane step, on
 the same communication step, not branches inside the in-plane code.  Per communication step [t, t + dt]:
 
-1. the in-plane step runs first (its own grid h, its own contact), with the friction coefficient mu mu_scale and
-   its longitudinal slip force scaled by the combined-slip factor s = F_x / F_x^pure of the footprint brush of the
-   *last* step (``rigid_ring.combined_tread_force_kernel``; explicit coupling lagged one communication step: the
-   lateral state changes slowly against dt; s is exactly 1.0 with no side slip, camber or yaw, so that the in-plane
-   step is the same numbers as the plain model's);
+1. the in-plane step runs first (its own grid h, its own contact), with the friction coefficient mu mu_scale, its
+   whole tread force (nominal F_cx included) scaled by the combined-slip factor s = F_x / F_x^pure of the footprint
+   brush of the *last* step and clipped to the part of the friction circle its F_y leaves, with mu at the combined
+   sliding speed hypot(V_sx, V_y) (``rigid_ring.combined_tread_force_kernel``; explicit coupling lagged one
+   communication step: the lateral state changes slowly against dt; s is exactly 1.0, F_y and V_y exactly 0 with
+   no side slip, camber or yaw, so that the in-plane step is the same numbers as the plain model's);
 2. the out-of-plane layer takes from it the contact at t + dt (F_z, the contact length 2a, K_z = |dF_z/dR_l|), the
    loaded radius R_l (belt centre above the road), the belt spin omega_b and the longitudinal slip
    kappa = F_s / C_x of the in-plane brush (C_x = k_tx 2 a^2, Eq. 3.107), and integrates its 8 states over dt with
@@ -24,12 +25,14 @@ the same communication step, not branches inside the in-plane code.  Per communi
    = 0).  Measured: the 2 deg step response (steady F_y and its 63 % rise time) agrees with 0.5 ms substeps within
    0.01 %;
 3. the footprint: where the in-plane step solved the last contact (the compiled solve, ``ROUTE_SAMPLED``: cleats,
-   random roads) the brush runs on the solve's node forces resampled on :data:`N_FOOTPRINT_NODES` segments
-   (:func:`~tire_fmu.physics.out_of_plane.solved_nodes_kernel`; the solver's result arrays are read, not changed);
-   the flat-road table route keeps no node forces, so there the brush runs on Pacejka's parabolic pressure
-   q_z = 3 F_z / (4a) (1 - (x/a)^2) over the in-plane contact's length and load
-   (:func:`~tire_fmu.physics.out_of_plane.parabolic_footprint`, the wiring plan's fallback; README, "Out-of-plane
-   tire", Footprint, has the difference).  :attr:`OutOfPlaneTireModel.footprint_from_solve` tells which.
+   random roads; or the Python side's solve with the same solver, :meth:`OutOfPlaneTireModel._solve_arrays`:
+   trapezoidal and half-round cleats, preview roads, ``contact_table = false``) the brush runs on the solve's node
+   forces resampled on :data:`N_FOOTPRINT_NODES` segments (:func:`~tire_fmu.physics.out_of_plane.solved_nodes_kernel`;
+   the solver's result arrays are read, not changed); on the flat-road table on each table point's stored solve
+   shape (``table_nodes_kernel``); only a contact that matches neither takes Pacejka's parabolic
+   pressure q_z = 3 F_z / (4a) (1 - (x/a)^2) (:func:`~tire_fmu.physics.out_of_plane.parabolic_footprint`; README,
+   "Out-of-plane tire", Footprint).  :attr:`OutOfPlaneTireModel.footprint_from_solve` tells which; the nominal force
+   F_cx of the in-plane state is the footprint's element shear (``nominal_shear_kernel``).
 
 Lateral tread stiffness (lead's decision, issue 22): c_py = k_tx (``derive_out_of_plane(lateral_tread="k_tx")``).
 Rubber is isotropic, so the lateral brush stiffness equals the longitudinal one that the in-plane slip force

@@ -80,7 +80,9 @@ foundation of stiffness K_z = |dF_z/dR_l| across the width; the camber part of M
 Outputs: F_y = sum F_y,ir; M_z = sum [x_i F_y,ir - (y_r + y_off) F_x,ir] (pneumatic trail plus the lever of
 the longitudinal forces at the rows and at the foot point's lateral offset y_off = R_l gamma_b); F_x = sum
 F_x,ir (the longitudinal force with the shared friction) and F_x^pure (the same with no lateral deflection),
-whose ratio is the combined-slip reduction for the in-plane side; M_x^W = sum y_r F_z,ir = y_p F_z.
+whose ratio is the combined-slip reduction for the in-plane side; M_x^W = sum y_r F_z,ir = y_p F_z.  In the model
+F_xi^0 is the in-plane nominal force F_cx spread with the pressure (:func:`nominal_shear_kernel`), so the whole
+contact force shares the circle (README, "Friction budget of the whole contact force").
 
 Choices the thesis does not give (it is in-plane only, Sec. 8.3)
 --------------------------------------------------------------
@@ -114,8 +116,9 @@ Wiring plan (for the lead; none of it is done here)
 - Coupling into ``models/coupled.py``'s step: a separate layer after the in-plane midpoint step on the same
   grid: (1) the in-plane step gives the contact and the state (F_s, omega_b); (2) this layer's
   :func:`rhs_kernel` + a linearly implicit midpoint step of its 8 states (same form as ``midpoint_kernel``);
-  (3) the friction budget goes back: scale the in-plane slip force by F_x / F_x^pure of
-  :func:`footprint_kernel` (or replace F_cx + F_slip by F_x), lagged by one grid step (explicit coupling; the
+  (3) the friction budget goes back (done: the whole tread force F_cx + F_slip is scaled by F_x / F_x^pure of
+  :func:`footprint_kernel` and clipped to the rest of the circle that F_y leaves,
+  ``rigid_ring.combined_tread_force_kernel``), lagged by one communication step (explicit coupling; the
   lateral state changes slowly against h), so that with zero slip angle, camber and steer F_x / F_x^pure = 1
   exactly and the in-plane figures stay bit-identical (with alpha = gamma = 0 every e_y is 0 and both sums are
   the same numbers).
