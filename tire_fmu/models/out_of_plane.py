@@ -5,11 +5,12 @@ its compiled step is :mod:`tire_fmu.physics.ring_step`) and the out-of-plane rig
 (:mod:`tire_fmu.physics.out_of_plane`), as that module's *wiring plan* asks: a layer after the in-plane step, on
 the same communication step, not branches inside the in-plane code.  Per communication step [t, t + dt]:
 
-1. the in-plane step runs first (its own grid h, its own contact), with the friction coefficient mu mu_scale and
-   its longitudinal slip force scaled by the combined-slip factor s = F_x / F_x^pure of the footprint brush of the
-   *last* step (``rigid_ring.combined_tread_force_kernel``; explicit coupling lagged one communication step: the
-   lateral state changes slowly against dt; s is exactly 1.0 with no side slip, camber or yaw, so that the in-plane
-   step is the same numbers as the plain model's);
+1. the in-plane step runs first (its own grid h, its own contact), with the friction coefficient mu mu_scale, its
+   whole tread force (nominal F_cx included) scaled by the combined-slip factor s = F_x / F_x^pure of the footprint
+   brush of the *last* step and clipped to the part of the friction circle its F_y leaves, with mu at the combined
+   sliding speed hypot(V_sx, V_y) (``rigid_ring.combined_tread_force_kernel``; explicit coupling lagged one
+   communication step: the lateral state changes slowly against dt; s is exactly 1.0, F_y and V_y exactly 0 with
+   no side slip, camber or yaw, so that the in-plane step is the same numbers as the plain model's);
 2. the out-of-plane layer takes from it the contact at t + dt (F_z, the contact length 2a, K_z = |dF_z/dR_l|), the
    loaded radius R_l (belt centre above the road), the belt spin omega_b and the longitudinal slip
    kappa = F_s / C_x of the in-plane brush (C_x = k_tx 2 a^2, Eq. 3.107), and integrates its 8 states over dt with
@@ -24,12 +25,14 @@ the same communication step, not branches inside the in-plane code.  Per communi
    = 0).  Measured: the 2 deg step response (steady F_y and its 63 % rise time) agrees with 0.5 ms substeps within
    0.01 %;
 3. the footprint: where the in-plane step solved the last contact (the compiled solve, ``ROUTE_SAMPLED``: cleats,
-   random roads) the brush runs on the solve's node forces resampled on :data:`N_FOOTPRINT_NODES` segments
-   (:func:`~tire_fmu.physics.out_of_plane.solved_nodes_kernel`; the solver's result arrays are read, not changed);
-   the flat-road table route keeps no node forces, so there the brush runs on Pacejka's parabolic pressure
-   q_z = 3 F_z / (4a) (1 - (x/a)^2) over the in-plane contact's length and load
-   (:func:`~tire_fmu.physics.out_of_plane.parabolic_footprint`, the wiring plan's fallback; README, "Out-of-plane
-   tire", Footprint, has the difference).  :attr:`OutOfPlaneTireModel.footprint_from_solve` tells which.
+   random roads; or the Python side's solve with the same solver, :meth:`OutOfPlaneTireModel._solve_arrays`:
+   trapezoidal and half-round cleats, preview roads, ``contact_table = false``) the brush runs on the solve's node
+   forces resampled on :data:`N_FOOTPRINT_NODES` segments (:func:`~tire_fmu.physics.out_of_plane.solved_nodes_kernel`;
+   the solver's result arrays are read, not changed); on the flat-road table on each table point's stored solve
+   shape (``table_nodes_kernel``); only a contact that matches neither takes Pacejka's parabolic
+   pressure q_z = 3 F_z / (4a) (1 - (x/a)^2) (:func:`~tire_fmu.physics.out_of_plane.parabolic_footprint`; README,
+   "Out-of-plane tire", Footprint).  :attr:`OutOfPlaneTireModel.footprint_from_solve` tells which; the nominal force
+   F_cx of the in-plane state is the footprint's element shear (``nominal_shear_kernel``).
 
 Lateral tread stiffness (lead's decision, issue 22): c_py = k_tx (``derive_out_of_plane(lateral_tread="k_tx")``).
 Rubber is isotropic, so the lateral brush stiffness equals the longitudinal one that the in-plane slip force
@@ -57,8 +60,8 @@ from ..parameters import TireParameters
 from ..parameters.out_of_plane import derive_out_of_plane
 from ..physics import out_of_plane as op
 from ..physics import ring_step as rs
-from ..physics.out_of_plane import L_BAD, L_CAM, L_CODE, L_DT, L_SCALE, L_VY, L_YAW, layer_kernel
-from ..physics.rigid_ring import P_FXS, P_MU
+from ..physics.out_of_plane import L_BAD, L_CAM, L_CODE, L_DT, L_FY, L_SCALE, L_VY, L_YAW, layer_kernel
+from ..physics.rigid_ring import P_FXS, P_FYL, P_MU, P_VSY
 from .config import ModelConfig
 from .coupled import CoupledTireModel
 
@@ -151,6 +154,7 @@ class OutOfPlaneTireModel:
             1.0 if self.inner.config.road_height_mode == "uniform" else 0.0, LAYER_STEP, 1.0)
         self.output_fields = OUTPUT_FIELDS
         self._route = None
+        self._caller_rd = None
         self._solve = ()
 
     def __getattr__(self, name):
@@ -196,7 +200,8 @@ class OutOfPlaneTireModel:
         speed = float(self.inner._st[rs.IN_V])
         info = op.layer_kernel(self.inner._st, self.inner.output_vector, self._y, self._u, self._x, self._fz,
                                self._fx0, self._pv, self._fo, lay, self._work, self.output_vector,
-                               *self._solve_arrays(speed), self.inner.road_contact.route_for(speed).table.tab)
+                               *self._solve_arrays(speed), self.inner.road_contact.route_for(speed).table.tab,
+                               self.inner._pv)
         if info != 0:
             self._y[:] = self._y_old
             raise RuntimeError("out-of-plane layer: singular integrator matrix")
@@ -228,12 +233,27 @@ class OutOfPlaneTireModel:
     def _solve_arrays(self, speed: float) -> tuple:
         """(route vector, results, contact positions, per-node output, node angles) of the contact solver at
         ``speed``, which the layer reads for the solve's node shape (:func:`~tire_fmu.physics.out_of_plane.
-        solved_nodes_kernel`); cached per route (the solver keeps these arrays)."""
+        solved_nodes_kernel`); cached per route (the solver keeps these arrays).
+
+        On a route whose contacts the Python side solves (``ROUTE_CALLER``, ``ROUTE_LEVEL``: trapezoidal and
+        half-round cleats, preview roads, ``contact_table = false``) the same solver's result arrays hold the last
+        Python solve (``RoadContact.contact`` -> ``ContactSolver.solve_band``), so the layer reads them as the
+        compiled route's: through a copy of the route vector marked sampled, with the band of that solve
+        (:meth:`~tire_fmu.physics.contact.ContactSolver.band_half_width`, updated per step in :meth:`advance`);
+        the kernel still takes the node shape only when the result is the last contact's, bit for bit."""
         route = self.inner.road_contact.route_for(speed)
         if route is not self._route:
             b = route.solver.kernel_buffers()
             self._route = route
-            self._solve = (route.rd, b[rs.CX_RES], b[rs.CX_OUT_A], b[rs.CX_OUT_NODE], b[rs.CX_PHI])
+            rd = route.rd
+            self._caller_rd = None
+            if rd[rs.R_ROUTE] != rs.ROUTE_SAMPLED:
+                rd = rd.copy()
+                rd[rs.R_ROUTE] = rs.ROUTE_SAMPLED
+                self._caller_rd = rd
+            self._solve = (rd, b[rs.CX_RES], b[rs.CX_OUT_A], b[rs.CX_OUT_NODE], b[rs.CX_PHI])
+        if self._caller_rd is not None:
+            self._caller_rd[rs.R_BAND_M] = route.solver.band_half_width
         return self._solve
 
     @property
@@ -256,7 +276,7 @@ class OutOfPlaneTireModel:
         limit, starts from zero)."""
         vy, cam, r, ms = self._check_layer(lateral_velocity, camber, yaw_rate, mu_scale)
         self._set_friction(ms)
-        self.inner._pv[P_FXS] = 1.0
+        self.inner._pv[[P_FXS, P_FYL, P_VSY]] = (1.0, 0.0, 0.0)      # the in-plane static state: pure slip
         self.inner.initialise(axle_x=axle_x, axle_z=axle_z, speed=speed, road_height=road_height,
                               drive_torque=drive_torque, time=time)
         self.inner.output_vector[:] = self.inner._w[rs.W_OUT:rs.W_OUT + rs.N_OUT]
@@ -310,6 +330,8 @@ class OutOfPlaneTireModel:
         if mu_scale != self._layer_in[3]:
             self._set_friction(mu_scale)
         inner._pv[P_FXS] = lay[L_SCALE]
+        inner._pv[P_FYL] = lay[L_FY]
+        inner._pv[P_VSY] = lateral_velocity
         code = inner.advance(dt, road_height, axle_x, axle_z, speed, drive_torque, checked=checked)
         self._layer_in = [lateral_velocity, camber, yaw_rate, mu_scale]
         # _run_layer, inline (the FMU's hot path)
@@ -321,12 +343,12 @@ class OutOfPlaneTireModel:
         y = self._y
         self._y_old[:] = y
         route = inner.road_contact.route_for(speed)
-        if route is not self._route:
+        if route is not self._route or self._caller_rd is not None:
             self._solve_arrays(speed)
         rd, res, out_a, out_node, phi = self._solve
         if layer_kernel(inner._st, inner.output_vector, y, self._u, self._x, self._fz, self._fx0, self._pv,
                         self._fo, lay, self._work, self.output_vector, rd, res, out_a, out_node, phi,
-                        route.table.tab) != 0:
+                        route.table.tab, inner._pv) != 0:
             y[:] = self._y_old
             raise RuntimeError("out-of-plane layer: singular integrator matrix")
         out = self.output_vector
