@@ -118,7 +118,8 @@ INPUTS: dict[str, Variable] = {v.name: v for v in (
           "Height of the wheel centre above the road reference plane [m] (on a drum: above the drum top)"),
     _real("speed", "input", "m/s", 8.33, -_M["speed"], _M["speed"],
           "Axle speed over the road surface [m/s] (drum surface speed on a rig), forward positive: < 0 reverses "
-          "(not with road_height_mode='preview'), 0 is standstill (static forces: the tread holds as a spring)"),
+          "(with road_height_mode='preview' over road already passed, up to 2 m behind the furthest point), 0 is "
+          "standstill (static forces: the tread holds as a spring)"),
     _real("drive_torque", "input", "N.m", 0.0, -_M["drive_torque"], _M["drive_torque"],
           "Torque on the rim about +y [N.m], > 0 drives forward; 0 = free rolling"),
     # out-of-plane inputs (issue 22), appended after today's; their value references follow every variable of

@@ -88,12 +88,74 @@ def test_standstill_slips_use_the_low_speed_floor(params):
     assert math.isfinite(o.Fy) and abs(o.Fy) <= params.mu * o.Fz
 
 
-def test_reversing_refused_in_preview_mode(params):
+def test_reversing_refused_at_initialisation_in_preview_mode(params):
     m = OutOfPlaneTireModel(params, ModelConfig(road_height_mode="preview", preview_distance=1.0))
     with pytest.raises(ModelInputError) as exc:
         m.initialise(axle_z=Z, speed=-1.0)
     assert exc.value.variable == "speed" and "preview" in str(exc.value)
-    m.initialise(axle_z=Z, speed=1.0)
+
+
+# ---- reversing over the preview road (issue 22): the buffer keeps 2 m behind the furthest axle position ----------
+BUMP = (0.65, 0.95, 0.012)          # a cosine bump [m]: start, end, height (12 mm over 0.3 m), beyond the sensor
+#                                     (0.5 m ahead) at the start
+
+
+def _bump(s):
+    a, b, h = BUMP
+    s = np.asarray(s, dtype=float)
+    inside = (s > a) & (s < b)
+    return np.where(inside, 0.5 * h * (1.0 - np.cos(2.0 * np.pi * (s - a) / (b - a))), 0.0)
+
+
+def _there_and_back(params, mode, tmp_path, speeds, d=0.5, dt=1e-3):
+    """F_z [N] of a tire driven over the bump with the speeds [m/s] of each step: the bump as the preview input
+    (``mode = 'preview'``, the road under the sensor d ahead of the axle) or as the road profile (a CSV table at
+    1 mm, the same heights)."""
+    if mode == "preview":
+        config = ModelConfig(road_height_mode="preview", preview_distance=d)
+    else:
+        xs = np.arange(-1.0, 4.0, 1e-3)
+        path = tmp_path / "bump.csv"
+        np.savetxt(path, np.column_stack([xs, _bump(xs)]), delimiter=",")
+        config = ModelConfig(road_profile=f"csv:path={path}")
+    m = OutOfPlaneTireModel(params, config)
+    m.initialise(axle_z=Z, speed=float(speeds[0]), road_height=float(_bump(d)) if mode == "preview" else 0.0)
+    s, fz = 0.0, []
+    for v in speeds:
+        rh = float(_bump(s + d)) if mode == "preview" else 0.0
+        fz.append(m.step(dt, rh, 0.0, Z, float(v)).Fz)
+        s += v * dt
+    return np.array(fz)
+
+
+def test_reversing_over_the_preview_road_sees_the_road_it_passed(params, tmp_path):
+    """Forward over the bump, then back over it: the preview run (the road as it was buffered ahead) gives the F_z
+    of the same motion on the road profile (the second route), within the buffer's sampling (2 mm at 2 m/s,
+    linear between samples against the profile's 1 mm table): 0.1 % of the event (measured: 0.12 N of a 2351 N
+    event, 5e-5)."""
+    speeds = np.concatenate([np.full(600, 2.0), np.full(600, -2.0)])      # to 1.2 m and back to 0
+    preview = _there_and_back(params, "preview", tmp_path, speeds)
+    profile = _there_and_back(params, "profile", tmp_path, speeds)
+    event = profile.max() - profile[:100].mean()
+    assert event > 500.0                                    # the bump is felt both ways
+    back = profile[600:]
+    assert back.max() - profile[:100].mean() > 0.5 * event  # ... and on the way back
+    assert np.max(np.abs(preview - profile)) <= 1e-3 * event
+
+
+def test_reversing_beyond_the_preview_buffer_is_refused(params, tmp_path):
+    """3 m forward, then back: past 2 m behind the furthest point the buffered road was dropped: the step is
+    refused naming speed, and the model is as before it (the same step with a forward speed then succeeds)."""
+    m = OutOfPlaneTireModel(params, ModelConfig(road_height_mode="preview", preview_distance=0.5))
+    m.initialise(axle_z=Z, speed=5.0)
+    for _ in range(600):                                    # 3 m at 5 m/s
+        m.step(1e-3, 0.0, 0.0, Z, 5.0)
     with pytest.raises(ModelInputError) as exc:
-        m.step(1e-3, 0.0, 0.0, Z, -1.0)
-    assert exc.value.variable == "speed"
+        for _ in range(600):
+            m.step(1e-3, 0.0, 0.0, Z, -5.0)
+    assert exc.value.variable == "speed" and "no longer buffered" in str(exc.value)
+    state = m.get_state()
+    o = m.step(1e-3, 0.0, 0.0, Z, 5.0)
+    assert math.isfinite(o.Fz) and o.Fz > 0.0
+    m.set_state(state)
+    assert m.step(1e-3, 0.0, 0.0, Z, 5.0).Fz == o.Fz

@@ -229,11 +229,13 @@ class CoupledTireModel:
         return out
 
     def _check_direction(self, speed) -> None:
-        """Reversing (speed < 0) is refused in preview mode: the preview road is buffered ahead of the axle in the
-        forward direction, so a tire rolling backwards would run onto road it never saw."""
+        """Reversing (speed < 0) at initialisation is refused in preview mode: the preview road is buffered ahead
+        of the axle in the forward direction, so a tire that starts rolling backwards runs onto road it never saw.
+        Once stepping, a tire may reverse over the road it has passed (``PreviewRoad``, ``RoadContact.contact``)."""
         if speed < 0.0 and self.config.road_height_mode == "preview":
-            raise ModelInputError("speed", speed, "must be >= 0 with road_height_mode = 'preview' (the road is "
-                                  "buffered preview_distance ahead of the axle in the forward direction)")
+            raise ModelInputError("speed", speed, "must be >= 0 at initialisation with road_height_mode = 'preview' "
+                                  "(the road is buffered preview_distance ahead of the axle in the forward "
+                                  "direction; a tire may reverse over road it has passed)")
 
     def set_spin_speed(self, spin_speed: float) -> None:
         """Hold the rim spin ``spin_speed`` [rad/s] (about +y, > 0 rolling forward) from the next step (or
@@ -509,8 +511,6 @@ class CoupledTireModel:
                     and type(drive_torque) is float and -_M["drive_torque"] <= drive_torque <= _M["drive_torque"]):
                 v = self._check_inputs(road_height, axle_x, axle_z, speed, drive_torque)
                 road_height, axle_x, axle_z, speed, drive_torque = (v[name] for name in _INPUT_NAMES)
-        if speed < 0.0:
-            self._check_direction(speed)
         w, st = self._w, self._st
         if self._speed_mode:
             # the held spin input: omega_a from the first grid point of the step on (undone by _roll_back)
@@ -522,7 +522,7 @@ class CoupledTireModel:
         preview = self.preview
         saved_preview = None
         if preview is not None:
-            saved_preview = (preview.s, preview.z)
+            saved_preview = (preview.s, preview.z, preview.exact_from)
             t0 = float(st[rs.OUT_T])
             s_now = rs.grid_s_at(t0, st[rs.T], st[rs.T_PREV], st[rs.S], st[rs.S_PREV])
             preview.add(s_now + self.config.preview_distance, road_height, s_now)
@@ -534,6 +534,9 @@ class CoupledTireModel:
                 except ContactError as exc:
                     self._roll_back(saved_preview)
                     raise ModelInputError("axle_z", axle_z, f"contact solve failed: {exc}") from exc
+                except ModelInputError:
+                    self._roll_back(saved_preview)          # a preview road reversed beyond its buffer
+                    raise
                 w[rs.W_C:rs.W_C + 6] = c
                 w[rs.W_HAVE_C] = 1.0
             elif code == rs.NEED_POINT:
@@ -570,7 +573,7 @@ class CoupledTireModel:
             self._st[rs.Y + OMEGA_A] = self._spin_before
         self._w[rs.W_PHASE] = self._w[rs.W_HAVE_C] = 0.0
         if saved_preview is not None:
-            self.preview.s, self.preview.z = saved_preview
+            self.preview.s, self.preview.z, self.preview.exact_from = saved_preview
 
     def output_value(self, name: str) -> float:
         """The output ``name`` (a field of :class:`StepOutputs`) of the last step with finite outputs."""
@@ -599,7 +602,8 @@ class CoupledTireModel:
         # the preview buffer as plain arrays: the FMU's state format (fmu_build/fmu_state.py) writes data, not objects
         preview = self.preview
         state["preview"] = None if preview is None else {"s": preview.s.copy(), "z": preview.z.copy(),
-                                                         "keep_behind": preview.keep_behind}
+                                                         "keep_behind": preview.keep_behind,
+                                                         "exact_from": preview.exact_from}
         # warm starts of the contact solvers affect the converged result only below the Newton tolerance;
         # they are saved too so that a restored run is bit-identical
         state["warm"] = copy.deepcopy(self.road_contact.warm_states())
@@ -621,6 +625,7 @@ class CoupledTireModel:
         else:
             preview = PreviewRoad(buffered["keep_behind"])
             preview.s, preview.z = buffered["s"], buffered["z"]
+            preview.exact_from = float(buffered.get("exact_from", -np.inf))     # states saved before issue 22's
             self.road_contact.preview = preview
         self.road_contact.set_warm_states(state.get("warm", {}))
 

@@ -17,6 +17,7 @@ from typing import Callable
 
 import numpy as np
 
+from ..interface import ModelInputError
 from ..parameters import TireParameters
 from ..physics.contact import ContactSolver
 from ..physics.rigid_ring import ContactForces
@@ -30,12 +31,22 @@ RUNOUT_TABLE = 7200         # samples per revolution of the tabulated run-out pr
 
 
 class PreviewRoad(Profile):
-    """Road profile built from the preview input, sampled over travelled distance (bounded memory)."""
+    """Road profile built from the preview input, sampled over travelled distance (bounded memory).
+
+    The buffer keeps the road from ``keep_behind`` behind the furthest axle position on, so a tire may reverse over
+    road it has passed (issue 22): the samples are where the preview sensor saw the road, and a sensor moving back
+    over buffered road adds nothing (the first sample at a place is kept).  Before anything was dropped, the road
+    before the first sample is that sample's height (the start's convention, as forward); once samples were
+    dropped, :attr:`exact_from` is where the buffered road begins, and a footprint behind it is refused by
+    :meth:`RoadContact.contact`.
+    """
 
     def __init__(self, keep_behind: float = 2.0):
         self.s = np.empty(0)
         self.z = np.empty(0)
         self.keep_behind = keep_behind
+        #: road coordinate [m] from which the buffered road is the road seen (-inf until a sample was dropped)
+        self.exact_from = -np.inf
 
     def add(self, s: float, z: float, s_now: float) -> None:
         """Record the road height z [m] at road coordinate s [m]; drop samples far behind s_now [m]."""
@@ -50,6 +61,7 @@ class PreviewRoad(Profile):
             first = max(int(np.argmax(keep)) - 1, 0)
             self.s = self.s[first:]
             self.z = self.z[first:]
+            self.exact_from = float(self.s[0])
 
     def height(self, s):
         s = np.asarray(s, dtype=float)
@@ -196,6 +208,13 @@ class RoadContact:
         if band is None:
             return ContactForces.none()
         half = (band.m + 1) * solver.R_e * solver.dphi          # solver.footprint_half_width(R_l, z_max)
+        if self.preview is not None and s_belt - half < self.preview.exact_from:
+            # reversed beyond the buffered road: its samples there were dropped (ModelInputError: the step is
+            # rejected with the state unchanged, CoupledTireModel.advance)
+            raise ModelInputError("speed", speed, f"the tire reversed onto preview road no longer buffered: the "
+                                  f"footprint reaches back to road coordinate {s_belt - half:.4f} m, the buffer starts "
+                                  f"at {self.preview.exact_from:.4f} m (it keeps {self.preview.keep_behind:g} m "
+                                  "behind the furthest axle position)")
         const = self._constant_level(s_belt - half, s_belt + half)
         if const is not None and self.runout is None:
             return self._flat(solver, table, R_l - const)
