@@ -24,6 +24,7 @@
 #include <time.h>
 
 #include "fmi2Functions.h"
+#include "../fmu_build/c_host/md_scan.h"
 
 #define MAX_TIRES 16
 
@@ -33,40 +34,11 @@ static double t_now[MAX_TIRES];
 static int n_steps, failed;
 static double dt = 1e-3;
 
-static char *read_file(const char *path) {
-    FILE *f = fopen(path, "rb");
-    if (!f) return NULL;
-    fseek(f, 0, SEEK_END);
-    long n = ftell(f);
-    fseek(f, 0, SEEK_SET);
-    char *buf = malloc((size_t)n + 1);
-    if (buf && fread(buf, 1, (size_t)n, f) != (size_t)n) { free(buf); buf = NULL; }
-    if (buf) buf[n] = '\0';
-    fclose(f);
-    return buf;
-}
-
-/* The value of attribute attr of the element starting at from (a tiny scan of modelDescription.xml). */
-static int attribute(const char *from, const char *attr, char *out, size_t size) {
-    char key[64];
-    snprintf(key, sizeof key, " %s=\"", attr);
-    const char *end_tag = strchr(from, '>');
-    const char *p = strstr(from, key);
-    if (!p || (end_tag && p > end_tag)) return 0;
-    p += strlen(key);
-    const char *q = strchr(p, '"');
-    if (!q || (size_t)(q - p) >= size) return 0;
-    memcpy(out, p, (size_t)(q - p));
-    out[q - p] = '\0';
-    return 1;
-}
-
-static fmi2ValueReference value_reference(const char *xml, const char *name) {
-    char key[128], vr[32];
-    snprintf(key, sizeof key, "<ScalarVariable name=\"%s\"", name);
-    const char *p = strstr(xml, key);
-    if (!p || !attribute(p, "valueReference", vr, sizeof vr)) { fprintf(stderr, "no variable %s\n", name); exit(3); }
-    return (fmi2ValueReference)strtoul(vr, NULL, 10);
+/* the FMU's value reference of `name`, or exit(3) */
+static fmi2ValueReference vr_of(const char *xml, const char *name) {
+    long vr = value_reference(xml, name);
+    if (vr < 0) { fprintf(stderr, "no variable %s\n", name); exit(3); }
+    return (fmi2ValueReference)vr;
 }
 
 static void logger(fmi2ComponentEnvironment env, fmi2String instance, fmi2Status status, fmi2String category,
@@ -158,8 +130,8 @@ int main(int argc, char **argv) {
         fprintf(stderr, "missing FMI symbols\n");
         return 3;
     }
-    fmi2ValueReference vr_road = value_reference(xml, "road_profile");
-    fmi2ValueReference vr_in[2] = {value_reference(xml, "axle_z"), value_reference(xml, "speed")};
+    fmi2ValueReference vr_road = vr_of(xml, "road_profile");
+    fmi2ValueReference vr_in[2] = {vr_of(xml, "axle_z"), vr_of(xml, "speed")};
     fmi2Real in[2] = {axle_z, speed};
     fmi2CallbackFunctions callbacks = {logger, calloc, free, NULL, NULL};
     char resources[4200];

@@ -22,44 +22,7 @@
 #include <string.h>
 
 #include "fmi2Functions.h"
-
-static char *read_file(const char *path) {
-    FILE *f = fopen(path, "rb");
-    if (!f) return NULL;
-    fseek(f, 0, SEEK_END);
-    long n = ftell(f);
-    fseek(f, 0, SEEK_SET);
-    char *buf = malloc((size_t)n + 1);
-    if (buf && fread(buf, 1, (size_t)n, f) != (size_t)n) { free(buf); buf = NULL; }
-    if (buf) buf[n] = '\0';
-    fclose(f);
-    return buf;
-}
-
-/* Copy the value of attribute `attr` of the first element starting at or after `from` into out. */
-static int attribute(const char *from, const char *attr, char *out, size_t size) {
-    char key[64];
-    snprintf(key, sizeof key, " %s=\"", attr);
-    const char *end_tag = strchr(from, '>');
-    const char *p = strstr(from, key);
-    if (!p || (end_tag && p > end_tag)) return 0;
-    p += strlen(key);
-    const char *q = strchr(p, '"');
-    if (!q || (size_t)(q - p) >= size) return 0;
-    memcpy(out, p, (size_t)(q - p));
-    out[q - p] = '\0';
-    return 1;
-}
-
-/* Value reference of the ScalarVariable called `name` (tiny scan of modelDescription.xml, no XML lib). */
-static long value_reference(const char *xml, const char *name) {
-    char key[128];
-    snprintf(key, sizeof key, "<ScalarVariable name=\"%s\"", name);
-    const char *p = strstr(xml, key);
-    char vr[32];
-    if (!p || !attribute(p, "valueReference", vr, sizeof vr)) return -1;
-    return strtol(vr, NULL, 10);
-}
+#include "md_scan.h"
 
 static void logger(fmi2ComponentEnvironment env, fmi2String instance, fmi2Status status, fmi2String category,
                    fmi2String message, ...) {

@@ -8,7 +8,7 @@ vehicle package runs its tires on 180 nodes (``scenarios/vehicle_rough_road.toml
 
 These tests check that choice with the inputs a vehicle gave one of its tires. The file holds the front-left tire's
 inputs from the vehicle's project master on the 4 mm random road at 60 km/h, 1.56 s at 1 ms (see
-``test_rough_road_restart.py``). The reference is the thesis's 360 nodes.
+``recorded_tire.py``). The reference is the thesis's 360 nodes.
 - The error falls as the mesh is refined (120 > 180 > 240 nodes): a mesh study, not a tuned pair.
 - At 180 nodes the F_z history differs from 360 nodes by at most 0.5 % of its dynamic part (rms of the difference
   over the rms of F_z - mean). Measured on this file: 0.15 / 0.31 / 0.82 % at 240 / 180 / 120 nodes (about second
@@ -20,37 +20,15 @@ parameters themselves (Table 7.3's input uncertainties are several per cent). At
 acceleration RMS of the full 8 s run differs by 0.003 % (README "A vehicle in 5 minutes").
 """
 
-from pathlib import Path
-
 import numpy as np
 import pytest
+from recorded_tire import replay
 from scipy import signal
-
-from tire_fmu.models.config import ModelConfig
-from tire_fmu.models.registry import create_model
-from tire_fmu.parameters import load_parameter_set
-
-DATA = Path(__file__).parent / "data" / "rough_road_tire_fl.npz"
-
-
-def replay(n_nodes: int) -> np.ndarray:
-    """F_z [N] at the ends of the recorded communication steps, the ring on ``n_nodes`` nodes (FMU model)."""
-    d = np.load(DATA)
-    params = load_parameter_set("thesis_205_55R16_identified", n_nodes=n_nodes)
-    config = ModelConfig(road_profile="random:rms=0.004,seed=1", spin_mode="torque")
-    model = create_model("coupled", params, config)
-    model.inner.set_lateral_position(float(d["axle_y"]))
-    x, z, v, tq = d["axle_x"], d["axle_z"], d["speed"], d["drive_torque"]
-    model.initialise(axle_x=x[0], axle_z=z[0], speed=v[0], road_height=0.0, drive_torque=tq[0], time=0.0)
-    fz = np.empty(len(x))
-    for k in range(len(x)):             # inputs sampled at t_k, held over [t_k, t_k + 1 ms] (the master's Jacobi step)
-        fz[k] = model.step(1e-3, 0.0, float(x[k]), float(z[k]), float(v[k]), float(tq[k])).Fz
-    return fz
 
 
 @pytest.fixture(scope="module")
 def histories() -> dict[int, np.ndarray]:
-    return {n: replay(n) for n in (360, 240, 180, 120)}
+    return {n: replay(n_nodes=n)[1] for n in (360, 240, 180, 120)}
 
 
 def _relative_error(fz: np.ndarray, ref: np.ndarray) -> float:

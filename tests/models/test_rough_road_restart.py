@@ -11,33 +11,11 @@ forwards and backwards.  The fix (``physics/contact_kernel.py``, ``solve_kernel`
 again from the undeformed ring.
 """
 
-from pathlib import Path
-
 import numpy as np
 import pytest
+from recorded_tire import replay
 
-from tire_fmu.models.config import ModelConfig
-from tire_fmu.models.registry import create_model
-from tire_fmu.parameters import load_parameter_set
-
-DATA = Path(__file__).parent / "data" / "rough_road_tire_fl.npz"
 T_FAIL = 1.537          # the step [t, t + 1 ms] that failed at 0.5 ms
-
-
-def replay(internal_step: float) -> tuple[np.ndarray, np.ndarray]:
-    """Run the recorded inputs through the FMU's model (``coupled``: the ring with its out-of-plane layer) at
-    ``internal_step`` [s]; (times [s], Fz [N]) at the ends of the communication steps."""
-    d = np.load(DATA)
-    params = load_parameter_set("thesis_205_55R16_identified")
-    config = ModelConfig(internal_step=internal_step, road_profile="random:rms=0.004,seed=1", spin_mode="torque")
-    model = create_model("coupled", params, config)
-    model.inner.set_lateral_position(float(d["axle_y"]))
-    x, z, v, tq = d["axle_x"], d["axle_z"], d["speed"], d["drive_torque"]
-    model.initialise(axle_x=x[0], axle_z=z[0], speed=v[0], road_height=0.0, drive_torque=tq[0], time=0.0)
-    fz = np.empty(len(x))
-    for k in range(len(x)):             # inputs sampled at t_k, held over [t_k, t_k + 1 ms] (the master's Jacobi step)
-        fz[k] = model.step(1e-3, 0.0, float(x[k]), float(z[k]), float(v[k]), float(tq[k])).Fz
-    return d["time"] + 1e-3, fz
 
 
 @pytest.fixture(scope="module")

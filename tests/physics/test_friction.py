@@ -5,10 +5,11 @@ import math
 
 import numpy as np
 import pytest
+from jacobian_checks import assert_jacobian_matches_differences
 
 from tire_fmu.parameters import load_parameter_set
 from tire_fmu.physics.friction import MIN_LOAD_FACTOR, friction_coefficient
-from tire_fmu.physics.rigid_ring import N_STATES, ContactForces, RigidRing
+from tire_fmu.physics.rigid_ring import ContactForces, RigidRing
 
 LAW = dict(mu0=1.0, r_k=0.6, v_mu=6.0, c_fz=-0.05, Fz0=4000.0)
 
@@ -53,13 +54,4 @@ def test_rigid_ring_jacobian_with_the_friction_and_rolling_radius_laws(Fs, slip)
     ring = RigidRing(p, p.R, gravity=0.0, airborne_time=5e-4, rolling_radius=(0.3325, 0.0076, 1e-3, -4.5e-7))
     V = 16.0
     y = np.array([1e-4, -2e-4, 0.01, 0.0, -1e-3, V * (1 + slip) / 0.324, V / 0.324, -40.0, Fs])
-    J = ring.rhs_and_jacobian(y, 0.0, 0.0, V, 0.0, _contact(y[1]))[1]
-    for j in range(N_STATES):
-        eps = 1e-7 * max(abs(y[j]), 1.0)
-        yp, ym = y.copy(), y.copy()
-        yp[j] += eps
-        ym[j] -= eps
-        fd = (ring.rhs_and_jacobian(yp, 0.0, 0.0, V, 0.0, _contact(yp[1]))[0]
-              - ring.rhs_and_jacobian(ym, 0.0, 0.0, V, 0.0, _contact(ym[1]))[0]) / (2 * eps)
-        np.testing.assert_allclose(J[:, j], fd, rtol=1e-5, atol=1e-6 * max(1.0, np.abs(fd).max()) * 1e-3,
-                                   err_msg=f"column {j}")
+    J = assert_jacobian_matches_differences(ring, y, V, _contact)

@@ -8,12 +8,13 @@ import math
 
 import numpy as np
 import pytest
+from jacobian_checks import assert_jacobian_matches_differences
 
 from tire_fmu.parameters import load_parameter_set
 from tire_fmu.parameters.out_of_plane import derive_out_of_plane
 from tire_fmu.physics.friction import friction_coefficient
 from tire_fmu.physics.out_of_plane import footprint_forces, nominal_shear_kernel, parabolic_footprint
-from tire_fmu.physics.rigid_ring import (N_STATES, P_FXS, P_FYL, P_VSY, ContactForces, RigidRing,
+from tire_fmu.physics.rigid_ring import (P_FXS, P_FYL, P_VSY, ContactForces, RigidRing,
                                          combined_tread_force_kernel, tread_force_kernel)
 
 V = 16.0
@@ -70,17 +71,8 @@ def test_rigid_ring_jacobian_with_the_friction_circle(Fs, slip, F_y, clipped):
         return ContactForces(Fz=3500.0 + K * dz, Fxn=-40.0, My=-9.0, length=0.11, K=K, n=19)
 
     y = np.array([1e-4, -2e-4, 0.01, 0.0, -1e-3, V * (1 + slip) / 0.324, V / 0.324, -40.0, Fs])
-    J = ring.rhs_and_jacobian(y, 0.0, 0.0, V, 0.0, contact(y[1]))[1]
+    J = assert_jacobian_matches_differences(ring, y, V, contact)
     assert (J[2, 8] == 0.0) == clipped                      # on the circle F_x does not follow the brush state F_s
-    for j in range(N_STATES):
-        eps = 1e-7 * max(abs(y[j]), 1.0)
-        yp, ym = y.copy(), y.copy()
-        yp[j] += eps
-        ym[j] -= eps
-        fd = (ring.rhs_and_jacobian(yp, 0.0, 0.0, V, 0.0, contact(yp[1]))[0]
-              - ring.rhs_and_jacobian(ym, 0.0, 0.0, V, 0.0, contact(ym[1]))[0]) / (2 * eps)
-        np.testing.assert_allclose(J[:, j], fd, rtol=1e-5, atol=1e-6 * max(1.0, np.abs(fd).max()) * 1e-3,
-                                   err_msg=f"column {j}")
 
 
 def test_nominal_force_is_element_shear_of_the_footprint():
