@@ -187,6 +187,10 @@ class ProjectMaster:
             dst.append(self.runners[b].var(bc).vr)
         for (a, b), (src, dst) in grouped.items():
             self.links[b].append((a, src, dst))
+        # the same links through value-reference arrays and a value buffer built once (fmpy's getReal / setReal
+        # build both at every call: the exchange cost 122 us a step of the rough-road vehicle)
+        self._transfers = {b: [_RealTransfer(self.runners[a], src, self.runners[b], dst) for a, src, dst in links]
+                           for b, links in self.links.items()}
         # Jacobi: the FMUs' steps of one communication point are independent, so ``threads`` groups of them step in
         # parallel (the tires release the GIL in their compiled step); Gauss-Seidel is sequential by definition
         self.groups = step_groups(self.order, threads if coupling == "jacobi" else 1)
@@ -194,8 +198,8 @@ class ProjectMaster:
 
     def _exchange(self, names: Sequence[str]) -> None:
         for name in names:
-            for src, svr, dvr in self.links[name]:
-                self.runners[name].fmu.setReal(dvr, self.runners[src].fmu.getReal(svr))
+            for transfer in self._transfers[name]:
+                transfer()
 
     def initialise(self) -> float:
         """Parameters, initialisation mode, two passes of the exchange (outputs computed in initialisation mode
@@ -255,6 +259,25 @@ class ProjectMaster:
             self._pool = None
         for runner in self.runners.values():
             runner.close()
+
+
+class _RealTransfer:
+    """One link's Real values from a source FMU to a destination FMU (fmi2GetReal into a buffer, fmi2SetReal from
+    it), with the value-reference arrays and the buffer built once; a failed call raises the runner's RunError."""
+
+    def __init__(self, src, svr: Sequence[int], dst, dvr: Sequence[int]):
+        from fmpy.fmi2 import fmi2Real, fmi2ValueReference
+
+        n = len(svr)
+        self.src, self.dst, self.n = src, dst, n
+        self.svr = (fmi2ValueReference * n)(*svr)
+        self.dvr = (fmi2ValueReference * n)(*dvr)
+        self.buf = (fmi2Real * n)()
+
+    def __call__(self) -> None:
+        src, dst = self.src, self.dst
+        src._call("fmi2GetReal", src.fmu.fmi2GetReal, src.fmu.component, self.svr, self.n, self.buf)
+        dst._call("fmi2SetReal", dst.fmu.fmi2SetReal, dst.fmu.component, self.dvr, self.n, self.buf)
 
 
 def step_groups(order: Sequence[str], threads: int) -> list[list[str]]:
