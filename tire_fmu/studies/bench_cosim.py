@@ -283,13 +283,13 @@ def _toml(spec: dict) -> str:
 
 def rtf_figures(args=None) -> list[Figure]:
     """Real-time factor of the full vehicle (body + four tires) on the rough road at 1 ms, in libcosim and in the
-    project's master, each run in a fresh process, the masters interleaved; the tires on the scenario's 180 nodes
+    project's master (the goal's two) and in ecospy, each run in a fresh process, the masters interleaved; the tires on the scenario's 180 nodes
     and, for reference, on the thesis's 360; the one-tire flat-road step through fmpy as the machine's control."""
     quick = getattr(args, "quick", False)
     duration, repeat = (1.0, 1) if quick else (3.0, 3)
     runs: dict[tuple, list[float]] = {}
     for _ in range(repeat):
-        for key in (("libcosim", None), ("project", None), ("libcosim", 360)):
+        for key in (("libcosim", None), ("project", None), ("ecospy", None), ("libcosim", 360)):
             runs.setdefault(key, []).append(run_vehicle(key[0], duration, key[1])["real_time_factor"])
     control = trivial_ratio_control(args)
     med = {k: statistics.median(v) for k, v in runs.items()}
@@ -299,6 +299,7 @@ def rtf_figures(args=None) -> list[Figure]:
     return [Figure("libcosim, tires on 180 nodes: real-time factor", med[("libcosim", None)], "-", 0.5, section=sec),
             Figure("project master, tires on 180 nodes: real-time factor", med[("project", None)], "-", 0.5,
                    section=sec),
+            Figure("ecospy, tires on 180 nodes: real-time factor", med[("ecospy", None)], "-", section=sec),
             Figure("libcosim, tires on the thesis's 360 nodes: real-time factor", med[("libcosim", 360)], "-",
                    section=sec),
             Figure("control: one TireRing flat-road step through fmpy (about 25 us on a quiet machine)", control,
