@@ -37,7 +37,8 @@ step (time constants >= 50 ms at the 1 ms step), the wheel spin exactly (constan
 Outputs per wheel (fl, fr, rl, rr) are the TireRing inputs of issue 22 (``tire_fmu/interface.py``): ``axle_x``,
 ``axle_y`` (world position of the wheel centre), ``axle_z`` (its height), ``speed`` and ``lateral_velocity`` (its
 velocity in the wheel frame), ``camber`` (the part ``roll_camber`` of the body roll the wheel follows, same sign as
-the tire's camber: both rotations about +x), ``yaw_rate`` (the body's) and ``spin_speed``. Inputs per wheel: the
+the tire's camber: both rotations about +x), ``yaw_rate`` (the body's), ``spin_speed`` and ``heading`` (the wheel
+plane's yaw in the world: body yaw psi + steer delta at the front, psi at the rear; appended after every output). Inputs per wheel: the
 six tire loads on the rim Fx, Fy, Fz, Mx, My (= spin_torque in spin mode 'speed'), Mz (C-axis, wheel frame).
 
 Status contract as :mod:`quarter_car_model` (0 OK, 1 Warning, 3 Error; no step is ever discarded).
@@ -182,6 +183,12 @@ OUTPUTS.update({
     "steer_angle": ("rad", "Steer angle of the front wheels [rad]"),
     "steering_wheel": ("rad", "Steering-wheel angle, driver + input [rad]"),
 })
+# the wheel's heading in the world (to the tire's heading input), appended after every output so that no value
+# reference of the Vehicle FMU moves
+for _w in WHEELS:
+    OUTPUTS[f"heading_{_w}"] = ("rad", f"Heading of the wheel plane's forward axis in the world, from +x about +z "
+                                f"(counter-clockwise positive; body yaw + steer at the front, body yaw at the rear; "
+                                f"to the tire's heading) [rad], wheel {_w}")
 ERROR_MESSAGE_DESCRIPTION = "Last error reported by the FMU (empty if none); also sent to the FMI logger"
 
 
@@ -424,6 +431,7 @@ class VehicleModel(QuarterCarModel):
             v[f"axle_x_{w}"], v[f"axle_y_{w}"] = X + c * xc - s * yc, Y + s * xc + c * yc
             v[f"axle_z_{w}"], v[f"speed_{w}"], v[f"lateral_velocity_{w}"] = k["z0"][i] + x[3 + i], vx_w, vy_w
             v[f"camber_{w}"], v[f"yaw_rate_{w}"], v[f"spin_speed_{w}"] = camber, r, x[SPIN.start + i]
+            v[f"heading_{w}"] = psi + delta if i < 2 else psi          # parallel steer (steering_ratio)
             v[f"wheel_torque_{w}"] = drive[i] - brake[i] * min(max(v[f"omega_{w}"] / eps, -1.0), 1.0)
         fx, fy, _mz = self._body_forces(delta)
         row_a, row_b = k["acc_row"]

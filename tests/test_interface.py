@@ -77,6 +77,8 @@ def test_inputs_and_outputs_are_the_documented_si_contract():
         "spin_speed": ("input", "rad/s", -500.0, 500.0), "spin_torque": ("output", "N.m", None, None),
         "contact_point_x": ("output", "m", None, None), "contact_point_y": ("output", "m", None, None),
         "contact_point_z": ("output", "m", None, None),
+        # the wheel's heading on the world road (issue 22)
+        "heading": ("input", "rad", -1e4, 1e4),
     }
     got = {v.name: (v.causality, v.unit, v.minimum, v.maximum) for v in (*INPUTS.values(), *OUTPUTS.values())}
     assert got == contract

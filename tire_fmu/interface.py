@@ -101,7 +101,8 @@ def _real(name, causality, unit, start, lo, hi, description):
 
 #: Magnitude limits of the inputs the model accepts (beyond them the ring model is meaningless).
 MAX_ABS_INPUT = {"road_height": 10.0, "axle_x": 1e7, "axle_z": 10.0, "speed": 100.0, "drive_torque": 1e5,
-                 "lateral_velocity": 100.0, "camber": 0.5, "yaw_rate": 100.0, "spin_speed": 500.0, "axle_y": 1e7}
+                 "lateral_velocity": 100.0, "camber": 0.5, "yaw_rate": 100.0, "spin_speed": 500.0, "axle_y": 1e7,
+                 "heading": 1e4}
 _M = MAX_ABS_INPUT
 
 INPUTS: dict[str, Variable] = {v.name: v for v in (
@@ -113,7 +114,8 @@ INPUTS: dict[str, Variable] = {v.name: v for v in (
           "World longitudinal position of the wheel centre [m], forward positive: on the flat base its value at "
           "initialisation is the road coordinate under the axle, which then advances with speed (the road moves "
           "under the axle at d(axle_x)/dt - speed; a vehicle master with speed = d(axle_x)/dt keeps it under the "
-          "wheel centre); 0 on a drum rig, whose road coordinate starts at 0"),
+          "wheel centre); 0 on a drum rig, whose road coordinate starts at 0; with a heading the in-plane axle "
+          "motion is that of (axle_x, axle_y) projected on the wheel plane"),
     _real("axle_z", "input", "m", 0.31, -_M["axle_z"], _M["axle_z"],
           "Height of the wheel centre above the road reference plane [m] (on a drum: above the drum top)"),
     _real("speed", "input", "m/s", 8.33, -_M["speed"], _M["speed"],
@@ -147,6 +149,14 @@ INPUTS: dict[str, Variable] = {v.name: v for v in (
           "Spin speed of the rim about +y [rad/s] from the master's driveline, > 0 rolling forward: used with "
           "spin_mode='speed' (the rim spin is then prescribed, the rim inertia I_ay and drive_torque unused; "
           "spin_torque is the reaction); ignored with spin_mode='torque'"),
+    # the wheel's heading on the world road (issue 22 "Wheel kinematics as inputs"), appended after every variable
+    # (APPENDED)
+    _real("heading", "input", "rad", 0.0, -_M["heading"], _M["heading"],
+          "Heading (yaw) of the wheel plane's forward axis in the world [rad]: from world +x about world +z (up), "
+          "counter-clockwise positive (ISO 8855; the road frame of axle_x, axle_y); unwrapped, so a vehicle may turn "
+          "many times. The in-plane axle motion is the world motion of axle_x, axle_y projected on it, and a world "
+          "road varying across y (cross slope, grid, crg) is sampled along it; 0 = today's (along +x); no effect "
+          "on a drum"),
 )}
 
 #: today's inputs and outputs (before issue 22): their value references are 0 .. in all_variables order
@@ -165,7 +175,8 @@ OUTPUTS: dict[str, Variable] = {v.name: v for v in (
     _real("loaded_radius", "output", "m", None, None, None,
           "Axle height above the road surface under it [m] (axle_z minus the uniform road_height)"),
     _real("belt_x", "output", "m", None, None, None,
-          "Longitudinal position of the belt (rigid ring) centre [m], axle_x frame"),
+          "Longitudinal position of the belt (rigid ring) centre [m], axle_x frame (with a heading: axle_x plus the "
+          "belt's offset along the wheel plane times cos(heading), the world x)"),
     _real("belt_z", "output", "m", None, None, None,
           "Height of the belt (rigid ring) centre above the road reference plane [m]"),
     # out-of-plane outputs (issue 22), appended; TYDEX C-axis at the wheel centre as the outputs above (the W-axis
@@ -190,7 +201,8 @@ OUTPUTS: dict[str, Variable] = {v.name: v for v in (
     # the world road (issue 22 "One world road"), appended
     _real("road_cross_slope", "output", "1", None, None, None,
           "Cross slope dz/dy of the world road under the wheel centre at axle_y [1] (y to the left: > 0 rises to "
-          "the left); 0 on a road constant across y"),
+          "the left); with a heading, the slope across the wheel plane (along its left normal "
+          "(-sin heading, cos heading)); 0 on a road constant across y"),
     # spin mode (issue 22), appended
     _real("spin_torque", "output", "N.m", None, None, None,
           "Torque of the tire on the rim about +y [N.m] (the sidewall torque, = My): with spin_mode='speed' the "
@@ -200,11 +212,12 @@ OUTPUTS: dict[str, Variable] = {v.name: v for v in (
     _real("contact_point_x", "output", "m", None, None, None,
           "World x of the contact point [m] (axle_x frame): the centre of pressure of the footprint, belt_x plus "
           "the pressure centre's offset from the belt centre (ahead of it in rolling: the rolling resistance's "
-          "lever); belt_x when airborne"),
+          "lever); belt_x when airborne; with a heading, the offsets along and across the wheel plane rotated by it "
+          "from the wheel centre's world position"),
     _real("contact_point_y", "output", "m", None, None, None,
           "World y of the contact point [m] (axle_y frame, to the left): axle_y plus the belt's lateral "
           "displacement, the foot of the cambered belt R_l tan(camber_contact) and the pressure centre's lateral "
-          "shift y_p (Mx_W = y_p Fz)"),
+          "shift y_p (Mx_W = y_p Fz); with a heading, rotated by it as contact_point_x"),
     _real("contact_point_z", "output", "m", None, None, None,
           "Height of the contact point [m]: the road's base level under the belt (belt_z less R_l, the belt centre's "
           "height above it: uniform road_height, cross slope); an obstacle of the road profile under the footprint "
@@ -254,8 +267,9 @@ CONFIG: dict[str, Variable] = {v.name: v for v in (
 #: added.  Append a new variable (input, output, configuration or tire parameter) here.
 APPENDED = ("spin_mode",                                               # issue 22, spin mode
             "contact_point_x", "contact_point_y", "contact_point_z",   # issue 22, the contact point
-            *APPENDED_PARAMETERS)                                      # issue 24's tire parameters (parameters.sets:
+            *APPENDED_PARAMETERS,                                      # issue 24's tire parameters (parameters.sets:
                                                                        # damping, pressure, imbalance, friction law)
+            "heading")                                                 # issue 22, the wheel's heading in the world
 
 #: The configuration entries that configure the model itself (all of CONFIG but the parameter-set choice).
 MODEL_CONFIG_NAMES = tuple(name for name in CONFIG if name != "parameter_set")

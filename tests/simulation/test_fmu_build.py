@@ -73,6 +73,20 @@ def test_model_description_content(tire_fmu_path):
     assert all(u.get("dependencies") == "" for u in root.findall("ModelStructure/Outputs/Unknown"))
 
 
+def test_model_description_carries_the_heading_input_appended_last(tire_fmu_path):
+    """Issue 22's heading: an input in rad, start 0, range [-1e4, 1e4] rad (a vehicle may turn many times), its
+    description with the frame and sign; the last variable (appended: no value reference before it moved)."""
+    root = etree.fromstring(read_model_description_bytes(tire_fmu_path))
+    variables = root.findall("ModelVariables/ScalarVariable")
+    var = variables[-1]
+    assert var.get("name") == "heading" and var.get("causality") == "input"
+    real = var.find("Real")
+    assert (real.get("unit"), float(real.get("start")), float(real.get("min")), float(real.get("max"))) == \
+        ("rad", 0.0, -1e4, 1e4)
+    assert "world +x about world +z" in var.get("description") and "counter-clockwise positive" in var.get("description")
+    assert int(var.get("valueReference")) == max(int(v.get("valueReference")) for v in variables)
+
+
 def test_model_description_lists_every_built_in_parameter_set(tire_fmu_path):
     """The description of ``parameter_set`` names the registry's built-in sets, all of them (issue 21)."""
     from tire_fmu.parameters import BUILTIN_SETS

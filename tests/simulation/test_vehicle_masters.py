@@ -59,8 +59,8 @@ def _run(package, master, coupling, tmp_path):
 def test_the_package_is_ssp_1_0_with_connections_and_parameter_bindings(package):
     system = read_package(package)
     assert [c.name for c in system.components] == ["body", "tire_fl", "tire_fr", "tire_rl", "tire_rr"]
-    # per wheel: 7 kinematic signals + the spin link to the tire, 6 loads + omega back
-    assert len(system.connections) == 4 * (7 + 1 + 6 + 1)
+    # per wheel: 8 kinematic signals (heading among them) + the spin link to the tire, 6 loads + omega back
+    assert len(system.connections) == 4 * (8 + 1 + 6 + 1)
     text = (package / "SystemStructure.ssd").read_text()
     assert 'version="1.0"' in text and NS["ssd"] in text and "ssv:ParameterSet" in text
     body = system.components[0].parameters
@@ -72,7 +72,7 @@ def test_the_package_is_ssp_1_0_with_connections_and_parameter_bindings(package)
     from fmpy.ssp.ssd import read_ssd
 
     ssd = read_ssd(str(package.with_suffix(".ssp")), validate=True)
-    assert ssd.version == "1.0" and len(ssd.system.elements) == 5 and len(ssd.system.connections) == 60
+    assert ssd.version == "1.0" and len(ssd.system.elements) == 5 and len(ssd.system.connections) == 64
 
 
 def test_masters_agree_within_one_step_of_delay(package, tmp_path):

@@ -105,7 +105,7 @@ from . import statics
 from .config import ModelConfig
 from .integrator import GridState, MidpointIntegrator
 from .modes import free_rim_matrix, modes_of
-from ..roads.profiles import cross_slope_at, varies_across
+from ..roads.profiles import GridProfile, cross_slope_along, cross_slope_at, varies_across
 from .road_contact import PreviewRoad, RoadContact
 from .rolling_radius import rolling_radius_law
 
@@ -199,6 +199,18 @@ class CoupledTireModel:
         self.axle_y = 0.0
         #: the road coordinate under the axle at initialisation [m]: its world x (axle_x) on the flat base, 0 on a drum
         self._s0 = 0.0
+        #: the heading input [rad] (:meth:`set_heading`), held over the next step
+        self.heading = 0.0
+        # the wheel on the world road along its heading (:meth:`_wheel_path`): the heading held over the last step (or
+        # at initialisation) [rad], the world axle_x, axle_y then [m], and the offset [m] of the in-plane axle
+        # coordinate x_p (the axle_x the compiled step sees) from the world axle_x: x_p = axle_x + d
+        self._psi_last = 0.0
+        self._X_last = 0.0
+        self._Y_last = 0.0
+        self._d = 0.0
+        #: the belt centre's offset [m] from the axle input along the wheel plane at the last output (on the heading's
+        #: path, :attr:`turned`), for the world outputs (belt_x, the contact point)
+        self.belt_along = 0.0
 
     @property
     def road(self):
@@ -323,8 +335,107 @@ class CoupledTireModel:
         if y == self.axle_y:
             return
         self.axle_y = y
+        if self.turned:
+            return                      # the road along the heading is set up at the next step (_wheel_path)
         self.road_contact.set_lateral_position(y)
         self._pv[rs.M_ROAD_Z] = self.road.profile.cross_slope * y
+
+    def set_heading(self, heading: float) -> None:
+        """Hold the wheel's heading ``heading`` [rad] (yaw of the wheel plane's forward axis from world +x about +z,
+        counter-clockwise positive, ISO 8855) from the next step (or :meth:`initialise`) on: the in-plane axle motion
+        is then the world motion projected on the wheel plane and a world road varying across y is sampled along it
+        (:meth:`_wheel_path`).  No effect on a drum (its surface is the wheel's own road).
+
+        Raises:
+            ModelInputError: not a finite number within +-MAX_ABS_INPUT['heading'] (the held value unchanged).
+        """
+        try:
+            psi = float(heading)
+        except (TypeError, ValueError):
+            raise ModelInputError("heading", heading, "must be a number") from None
+        if not abs(psi) <= MAX_ABS_INPUT["heading"]:                 # NaN fails too
+            raise ModelInputError("heading", heading,
+                                  f"must be finite, magnitude at most {MAX_ABS_INPUT['heading']:g} rad")
+        if self.config.drum_radius == 0.0:
+            was = self.turned
+            self.heading = psi
+            if was and not self.turned:     # back on +x before the path turned (a step refused): the section at y
+                self.road_contact.set_lateral_position(self.axle_y)
+                self._pv[rs.M_ROAD_Z] = self.road.profile.cross_slope * self.axle_y
+
+    @property
+    def turned(self) -> bool:
+        """True once the wheel's path on the world road is not along +x: a heading now or over the last step, or an
+        in-plane axle coordinate that differs from axle_x.  False: today's arithmetic, bit for bit (heading 0)."""
+        return self.heading != 0.0 or self._psi_last != 0.0 or self._d != 0.0
+
+    @property
+    def world_axle(self) -> tuple[float, float, float]:
+        """(axle_x [m], axle_y [m], heading [rad]) of the last step (or initialisation): the wheel centre's world
+        position and heading the outputs are at."""
+        return self._X_last, self.axle_y, self._psi_last
+
+    def _wheel_path(self, axle_x: float, speed: float, dt: float, s_now: float) -> tuple[float, float]:
+        """(x_p, d): the in-plane axle coordinate [m] for the world axle_x [m] of this step, and its offset d from
+        axle_x; and the road along the heading for the step [t, t + dt], the road coordinate under the axle at t
+        being s_now [m] (:meth:`_road_along_heading`).
+
+        The in-plane model has one longitudinal axle coordinate along the wheel plane; its increment over the last
+        communication interval is the world displacement projected on the wheel's forward axis,
+        dX cos(psi_m) + dY sin(psi_m), with psi_m the mean of the heading at its two ends (the old and the new input:
+        the chord of a path of constant curvature is parallel to its tangent at the mean heading, so a wheel on a
+        circle advances by its chord, not by the chord's projection on either end's heading; the inputs are held
+        over a step, and the axle velocity of the step is this increment over the interval, as for axle_x alone).
+        The angle difference is wrapped to [-pi, pi] (a master that wraps its heading).  Kept as the offset d of x_p
+        from axle_x, d += dX (cos psi_m - 1) + dY sin psi_m, so that along +x it stays exactly 0.
+        """
+        dpsi = math.remainder(self.heading - self._psi_last, 2.0 * math.pi)
+        mid = self._psi_last + 0.5 * dpsi
+        half = math.sin(0.5 * mid)
+        d = self._d + (axle_x - self._X_last) * (-2.0 * half * half) + (self.axle_y - self._Y_last) * math.sin(mid)
+        x_p = axle_x + d
+        self._road_along_heading(axle_x, x_p, speed, dt, s_now)
+        return x_p, d
+
+    def _road_along_heading(self, axle_x: float, x_p: float, speed: float, dt: float, s_now: float) -> None:
+        """A world road varying across y along the held heading psi for the step from the last output time over dt
+        [s]: the road coordinate s is at the world point (axle_x + (s - x_p) cos psi, axle_y + (s - x_p) sin psi) --
+        the axle's world point for s = x_p, the road moving under it at speed - d(x_p)/dt along the wheel plane
+        (as along +x).  A grid (crg) road is tabulated on the window of s the step's footprints reach
+        (:meth:`RoadContact.set_line`), a cross slope's height is the uniform lift at the world point under the axle
+        (its ramp along the heading under the footprint is in the grid's line, not on a profile road: README,
+        "Heading on the world road").  A road constant across y is the road along the wheel's path s (today's
+        meaning): nothing to do."""
+        profile = self.road.profile
+        if not varies_across(profile):
+            return
+        psi = self.heading
+        y_under = self.axle_y + (s_now - x_p) * math.sin(psi)
+        self._pv[rs.M_ROAD_Z] = profile.cross_slope * y_under
+        if isinstance(profile, GridProfile):
+            p = self.params
+            # the footprint's reach (no tread node lies farther from the belt centre than the free radius; the belt
+            # moves a few mm from the axle), the travel over the step and the grid's lead of up to h, and a margin
+            half = p.R + p.h0 + 0.1 + abs(speed) * (dt + 2.0 * self.h)
+            self.road_contact.set_line(axle_x, self.axle_y, psi, x_p, s_now - half, s_now + half, y_under)
+
+    def _commit_path(self, axle_x: float, d: float) -> None:
+        """The step with the heading went through: its inputs are the last ones."""
+        self._d = d
+        self._X_last = axle_x
+        self._Y_last = self.axle_y
+        self._psi_last = self.heading
+
+    def _world_outputs(self, x_p: float, w_out: bool) -> None:
+        """belt_x as the world x on the heading's path: axle_x + (belt_x - x_p) cos psi (the belt's offset along the
+        wheel plane rotated into the world; at heading 0 and x_p = axle_x the in-plane value); into the work vector
+        and, if its outputs were finite (w_out), the output vector."""
+        w = self._w
+        k = rs.W_OUT + _OUT_INDEX["belt_x"]
+        self.belt_along = float(w[k]) - x_p
+        w[k] = self._X_last + self.belt_along * math.cos(self._psi_last)
+        if w_out:
+            self.output_vector[_OUT_INDEX["belt_x"]] = w[k]
 
     def road_cross_slope(self, t: float | None = None) -> float:
         """The world road's cross slope dz/dy [1] under the axle at time t (default: the last output time), at the
@@ -333,6 +444,11 @@ class CoupledTireModel:
         if not varies_across(profile):
             return 0.0
         t = float(self._st[rs.OUT_T]) if t is None else t
+        if self.turned:
+            # across the wheel plane, at the world point under the axle (_road_along_heading)
+            psi = self._psi_last
+            e = self.s_at(t) - (self._X_last + self._d)
+            return cross_slope_along(profile, self._X_last + e * math.cos(psi), self.axle_y + e * math.sin(psi), psi)
         return cross_slope_at(profile, self.s_at(t), self.axle_y)
 
     def _penetration_error(self, comp: float, value) -> ModelInputError:
@@ -384,12 +500,21 @@ class CoupledTireModel:
             axle_z = p.R + p.h0
         v = self._check_inputs(road_height, axle_x, axle_z, speed, drive_torque)
         self._check_direction(v["speed"])
-        lift = self._lift(v["road_height"])
-        self._check_penetration(v["axle_z"] - lift, "axle_z", axle_z)
-        t = float(time)
         # the world road: the road coordinate under the axle starts at its world x on the flat base (on a drum,
         # the drum's own surface, at 0); a master starting at axle_x = 0 sees the road as before
         self._s0 = v["axle_x"] if self.config.drum_radius == 0.0 else 0.0
+        # the heading's path starts here: x_p = axle_x (d = 0); a road varying across y along the heading, or (heading
+        # 0) the road at axle_y as the section of before (a no-op unless a line of an earlier start is in place)
+        self._psi_last, self._X_last, self._Y_last, self._d = self.heading, v["axle_x"], self.axle_y, 0.0
+        self.belt_along = 0.0
+        if self.turned:
+            self._wheel_path(v["axle_x"], v["speed"], 0.0, self._s0)
+        else:
+            self.road_contact.set_lateral_position(self.axle_y)
+            self._pv[rs.M_ROAD_Z] = self.road.profile.cross_slope * self.axle_y
+        lift = self._lift(v["road_height"])
+        self._check_penetration(v["axle_z"] - lift, "axle_z", axle_z)
+        t = float(time)
         self.road_contact.reset_preview(self._s0 + self.config.preview_distance, v["road_height"], self._s0)
         V = v["speed"]
         z_a = v["axle_z"]
@@ -411,6 +536,8 @@ class CoupledTireModel:
         self._w[rs.W_PHASE] = self._w[rs.W_HAVE_C] = 0.0
         self._initialised = True
         rs.outputs_kernel(st, self._pv, t, self._w)
+        if self.turned:
+            self._world_outputs(v["axle_x"], False)
         return self._step_outputs()
 
     def _route_contact(self, dx: float, R_belt: float, lift: float, speed: float) -> ContactForces:
@@ -512,6 +639,12 @@ class CoupledTireModel:
         if speed < 0.0:
             self._check_direction(speed)
         w, st = self._w, self._st
+        turned = self.turned
+        if turned:
+            # the heading's path (_wheel_path): the compiled step sees the in-plane axle coordinate x_p, not axle_x
+            world_x = axle_x
+            s_now = rs.grid_s_at(float(st[rs.OUT_T]), st[rs.T], st[rs.T_PREV], st[rs.S], st[rs.S_PREV])
+            axle_x, d = self._wheel_path(world_x, speed, dt, s_now)
         if self._speed_mode:
             # the held spin input: omega_a from the first grid point of the step on (undone by _roll_back)
             self._spin_before = st[rs.Y + OMEGA_A]
@@ -551,6 +684,9 @@ class CoupledTireModel:
                 self._roll_back(saved_preview)
                 raise ModelInputError("axle_z", axle_z, "contact solve failed: singular integrator matrix")
             code = rs.step_kernel(st, w, self._backup, self._pv, rd, table.tab, route.arrays(), self.output_vector)
+        if turned:
+            self._commit_path(world_x, d)
+            self._world_outputs(axle_x, w[rs.W_BAD] == 0.0)
         return int(w[rs.W_BAD])
 
     @staticmethod
@@ -604,6 +740,7 @@ class CoupledTireModel:
         # they are saved too so that a restored run is bit-identical
         state["warm"] = copy.deepcopy(self.road_contact.warm_states())
         state["axle_y"], state["s0"] = self.axle_y, self._s0
+        state["heading"] = (self.heading, self._psi_last, self._X_last, self._Y_last, self._d, self.belt_along)
         return state
 
     def set_state(self, state) -> None:
@@ -613,8 +750,13 @@ class CoupledTireModel:
         self.output_vector[:] = state["out"]
         self._initialised = state["initialised"]
         self._w[rs.W_PHASE] = self._w[rs.W_HAVE_C] = 0.0
+        (self.heading, self._psi_last, self._X_last, self._Y_last, self._d,
+         self.belt_along) = state.get("heading", (0.0, 0.0, 0.0, 0.0, 0.0, 0.0))
         self.set_lateral_position(state.get("axle_y", 0.0))
         self._s0 = state.get("s0", 0.0)
+        if not self.turned:                             # the section at axle_y (a line of a later step replaced)
+            self.road_contact.set_lateral_position(self.axle_y)
+            self._pv[rs.M_ROAD_Z] = self.road.profile.cross_slope * self.axle_y
         buffered = state["preview"]
         if buffered is None:
             self.road_contact.preview = None

@@ -290,6 +290,8 @@ class TireInstance:
             world = self._world
             if world is not None and v["axle_y"] != world.axle_y:
                 world.set_lateral_position(v["axle_y"])         # checks it (NaN included)
+            if world is not None and v["heading"] != world.heading:
+                world.set_heading(v["heading"])                 # checks it (NaN included); held from this step
             spin = self._spin
             if spin is not None and v["spin_speed"] != spin.spin_speed:
                 spin.set_spin_speed(v["spin_speed"])            # checks it (NaN included); held from this step
@@ -371,7 +373,7 @@ class TireInstance:
             self._plans = {}
         self._layer = bool(self._layer_names) and self._advance is not None
         self._spin = getattr(model, "inner", model) if hasattr(model, "set_spin_speed") else None
-        # the world road (axle_y, road_cross_slope): the in-plane model that samples it
+        # the world road (axle_y, heading, road_cross_slope): the in-plane model that samples it
         inner = getattr(model, "inner", model)
         self._world = inner if hasattr(inner, "set_lateral_position") else None
         self._varies = self._world is not None and varies_across(self._world.road.profile)
@@ -413,6 +415,7 @@ class TireInstance:
                     self._spin.set_spin_speed(v["spin_speed"])
                 if self._world is not None:
                     self._world.set_lateral_position(v["axle_y"])
+                    self._world.set_heading(v["heading"])
                 out = self.model.initialise(axle_x=v["axle_x"], axle_z=v["axle_z"], speed=v["speed"],
                                             road_height=v["road_height"], drive_torque=v["drive_torque"],
                                             time=self.time, **layer)

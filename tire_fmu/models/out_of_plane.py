@@ -221,8 +221,19 @@ class OutOfPlaneTireModel:
         if Fz > 0.0 and u[op.U_LEN] > 0.0:
             x_p = float(np.dot(self._fz, self._x)) / float(np.sum(self._fz))
             y_p = -gamma * u[op.U_KZ] * self._pv[op.P_W] ** 2 / (12.0 * Fz)
-        out[_CP_X] = out[_BELT_X] + x_p
-        out[_CP_X + 1] = self.inner.axle_y + y[op.Y_B] + R_l * math.tan(gamma) + y_p
+        inner = self.inner
+        lateral = y[op.Y_B] + R_l * math.tan(gamma) + y_p
+        if inner.turned:
+            # on the heading's path: the offsets along (belt, pressure centre) and across the wheel plane (C-axis x,
+            # y) rotated by the heading psi into the world, from the axle's world position
+            X, Y, psi = inner.world_axle
+            along = inner.belt_along + x_p
+            c, s = math.cos(psi), math.sin(psi)
+            out[_CP_X] = X + along * c - lateral * s
+            out[_CP_X + 1] = Y + along * s + lateral * c
+        else:
+            out[_CP_X] = out[_BELT_X] + x_p
+            out[_CP_X + 1] = inner.axle_y + y[op.Y_B] + R_l * math.tan(gamma) + y_p
         out[_CP_X + 2] = out[_BELT_Z] - R_l
 
     def _solve_arrays(self, speed: float) -> tuple:

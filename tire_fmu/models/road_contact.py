@@ -120,10 +120,29 @@ class RoadContact:
         profile = self.road.profile
         if isinstance(profile, GridProfile):
             profile.set_lateral_position(y)
-            regions = profile.constant_regions()
-            for route in self._routes.values():
-                (route.rd[rs.R_LO_END], route.rd[rs.R_LO_CLOSED], route.rd[rs.R_LO_LEVEL], route.rd[rs.R_HI_START],
-                 route.rd[rs.R_HI_CLOSED], route.rd[rs.R_HI_LEVEL]) = regions
+            self._follow_regions(profile)
+
+    def set_line(self, x_ref: float, y_ref: float, psi: float, s_ref: float, s_lo: float, s_hi: float,
+                 y_lift: float) -> None:
+        """See a grid road along the heading psi [rad]: the road coordinate s [m] at the world point
+        (x_ref + (s - s_ref) cos psi, y_ref + (s - s_ref) sin psi) [m], tabulated on [s_lo, s_hi] in place
+        (:meth:`GridProfile.set_line`, with the profile's cross slope as a ramp about y_lift [m], the lateral
+        position of the model's uniform lift); the compiled routes keep their arrays and their level regions
+        follow.  No-op on a road that is not a grid road."""
+        profile = self.road.profile
+        if isinstance(profile, GridProfile):
+            profile.set_line(x_ref, y_ref, psi, s_ref, s_lo, s_hi, profile.cross_slope, y_lift)
+            self._follow_regions(profile)
+            if profile.cross_slope != 0.0:               # its ramp moves the bound of the contact search
+                for route in self._routes.values():
+                    route.rd[rs.R_ZMAX] = self.road.max_height() + self._preview_max()
+
+    def _follow_regions(self, profile: Profile) -> None:
+        """The profile's level regions into every compiled route (after its section changed in place)."""
+        regions = profile.constant_regions()
+        for route in self._routes.values():
+            (route.rd[rs.R_LO_END], route.rd[rs.R_LO_CLOSED], route.rd[rs.R_LO_LEVEL], route.rd[rs.R_HI_START],
+             route.rd[rs.R_HI_CLOSED], route.rd[rs.R_HI_LEVEL]) = regions
 
     def warm_states(self) -> dict:
         """{speed: (warm state, tread offset)} of the contact solvers (for bit-identical save/restore)."""

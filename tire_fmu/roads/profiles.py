@@ -845,10 +845,72 @@ def read_grid_csv(path: str | Path) -> tuple[np.ndarray, np.ndarray, np.ndarray]
     return xs, ys, np.ascontiguousarray(Z, dtype=float)
 
 
+@kernel
+def grid_height(x, y, xs, ys, Z):
+    """z [m] of the grid road at the world point (x, y) [m]: bilinear, held constant beyond the grid's ends (the
+    height of :func:`grid_height_slope`, the same arithmetic)."""
+    i, u = grid_cell(x, xs)
+    j, t = grid_cell(y, ys)
+    z0 = (1.0 - u) * Z[i, j] + u * Z[i + 1, j]
+    z1 = (1.0 - u) * Z[i, j + 1] + u * Z[i + 1, j + 1]
+    return (1.0 - t) * z0 + t * z1
+
+
+@kernel
+def grid_gradient(x, y, xs, ys, Z):
+    """(dz/dx, dz/dy) [1] of the grid road at the world point (x, y) [m]: the bilinear cell's derivatives, 0 along an
+    axis beyond the grid's ends on it (held constant there)."""
+    i, u = grid_cell(x, xs)
+    j, t = grid_cell(y, ys)
+    dx = xs[i + 1] - xs[i]
+    dy = ys[j + 1] - ys[j]
+    gx = 0.0
+    if xs[0] < x < xs[len(xs) - 1]:
+        gx = ((1.0 - t) * (Z[i + 1, j] - Z[i, j]) + t * (Z[i + 1, j + 1] - Z[i, j + 1])) / dx
+    gy = 0.0
+    if ys[0] < y < ys[len(ys) - 1]:
+        gy = ((1.0 - u) * (Z[i, j + 1] - Z[i, j]) + u * (Z[i + 1, j + 1] - Z[i + 1, j])) / dy
+    return gx, gy
+
+
+@kernel
+def grid_line(xs, ys, Z, x_ref, y_ref, cos_psi, sin_psi, s_ref, s_lo, ds, n, cross, y_lift, s_out, z_out):
+    """The grid road along the line through the world point (x_ref, y_ref) [m] at heading psi, as a tabulated
+    profile in the model's road coordinate s [m]: the point at s is (x_ref + (s - s_ref) cos psi,
+    y_ref + (s - s_ref) sin psi), sampled at s_k = s_lo + k ds, k < n, into s_out, z_out (the heights plus the
+    cross slope's ramp cross (y - y_lift) [m] along the line); the samples beyond n hold the last height at 1 m
+    spacing (the section's unused capacity: a held end, as beyond a tabulated profile's)."""
+    for k in range(len(s_out)):
+        if k < n:
+            s = s_lo + k * ds
+            d = s - s_ref
+            y = y_ref + d * sin_psi
+            s_out[k] = s
+            z_out[k] = grid_height(x_ref + d * cos_psi, y, xs, ys, Z) + cross * (y - y_lift)
+        else:
+            s_out[k] = s_out[n - 1] + (k - n + 1) * 1.0
+            z_out[k] = z_out[n - 1]
+
+
+#: samples of a grid road's section (:class:`GridProfile`): at least this many, so that a section along a heading
+#: (:meth:`GridProfile.set_line`) has room for its window at :data:`LINE_SPACING` (beyond the samples in use the
+#: section holds its last height; a grid of fewer x values is padded so at heading 0 too, without a change of value)
+LINE_CAPACITY = 2048
+#: the largest spacing [m] of the samples along a heading (a tenth of a 205/55R16's half contact length at 4 kN, the
+#: size of a tread segment of 120 nodes): halved for a grid finer than 1 cm
+LINE_SPACING = 0.005
+
+
 class GridProfile(TabulatedProfile):
     """A grid road z(x, y) [m] (bilinear, held constant beyond the grid): seen at one lateral position y as the
     tabulated profile (x, z(x, y)) -- its section, which :meth:`set_lateral_position` recomputes in place (the
-    compiled route's arrays stay the same objects).
+    compiled route's arrays stay the same objects); along a heading, as the line through the axle
+    (:meth:`set_line`), in the same arrays.
+
+    The section arrays hold max(nx, :data:`LINE_CAPACITY`) samples: the grid's nx x values first, then (for a small
+    grid) samples 1 m apart beyond the last that hold its height -- the value np.interp and the compiled
+    interpolation hold beyond the end anyway (slope 0: the same numbers); :meth:`constant_regions` and
+    :meth:`extent` are those of the samples in use.
 
     Args:
         xs: road coordinates x [m], strictly increasing, (nx,) >= 2; ys: lateral positions y [m], (ny,) >= 2.
@@ -861,10 +923,17 @@ class GridProfile(TabulatedProfile):
         self.Z = np.ascontiguousarray(Z, dtype=float)
         if self.Z.shape != (len(self.xs), len(self.ys)):
             raise RoadError(f"{label}: Z has shape {self.Z.shape}, expected ({len(self.xs)}, {len(self.ys)})")
-        super().__init__(self.xs, np.zeros(len(self.xs)), label)
+        nx = len(self.xs)
+        pad = max(LINE_CAPACITY - nx, 0)
+        s = np.concatenate([self.xs, self.xs[-1] + np.arange(1, pad + 1, dtype=float)]) if nx >= 2 else self.xs
+        super().__init__(s, np.zeros(len(s)), label)
+        self._n = nx                                        # samples in use (the rest hold the last height)
         self.y = math.nan
         self.set_lateral_position(0.0)
-        self._max = float(max(self.Z.max(), 0.0))           # a bound over every y
+        self._max = self._max_grid = float(max(self.Z.max(), 0.0))      # a bound over every y
+        steps = np.concatenate([np.diff(self.xs), np.diff(self.ys)])
+        #: the spacing [m] of the samples along a heading (:meth:`set_line`)
+        self.line_spacing = min(LINE_SPACING, 0.5 * float(steps.min()))
 
     @classmethod
     def from_csv(cls, path: str | Path) -> "GridProfile":
@@ -874,12 +943,56 @@ class GridProfile(TabulatedProfile):
     def set_lateral_position(self, y: float) -> None:
         """See the road at the lateral position y [m] (the section z(x, y), in place)."""
         if y != self.y:
-            grid_section(self.xs, self.ys, self.Z, float(y), self.z)
+            nx = len(self.xs)
+            if self._n != nx:                               # back from a line: the grid's x values again
+                self.s[:nx] = self.xs
+                self.s[nx:] = self.xs[-1] + np.arange(1, len(self.s) - nx + 1, dtype=float)
+                self._n = nx
+            grid_section(self.xs, self.ys, self.Z, float(y), self.z[:nx])
+            self.z[nx:] = self.z[nx - 1]
             self.y = float(y)
+            if hasattr(self, "_max_grid"):
+                self._max = self._max_grid
+
+    def set_line(self, x_ref: float, y_ref: float, psi: float, s_ref: float, s_lo: float, s_hi: float,
+                 cross: float = 0.0, y_lift: float = 0.0) -> None:
+        """See the road along the heading psi [rad] (from world +x about +z): the road coordinate s [m] is at the
+        world point (x_ref + (s - s_ref) cos psi, y_ref + (s - s_ref) sin psi) [m]; sampled on [s_lo, s_hi] at
+        :attr:`line_spacing` or finer (coarser only where the window needs more than the arrays hold), in place.
+        ``cross`` [1] adds the cross slope's ramp cross (y - y_lift) along the line (y_lift [m]: where the model's
+        uniform lift took the cross slope's height)."""
+        cap = len(self.s)
+        n = min(cap, max(2, math.ceil((s_hi - s_lo) / self.line_spacing) + 1))
+        ds = (s_hi - s_lo) / (n - 1)
+        grid_line(self.xs, self.ys, self.Z, float(x_ref), float(y_ref), math.cos(psi), math.sin(psi), float(s_ref),
+                  float(s_lo), ds, n, float(cross), float(y_lift), self.s, self.z)
+        self._n = n
+        self.y = math.nan                                   # the lateral section is to be recomputed
+        # the bound of the contact search: the cross slope's ramp may rise above the grid's own heights
+        self._max = max(self._max_grid, float(self.z[:n].max())) if cross != 0.0 else self._max_grid
+
+    def constant_regions(self):
+        n = self._n
+        return float(self.s[0]), 1.0, float(self.z[0]), float(self.s[n - 1]), 1.0, float(self.z[n - 1])
+
+    def constant_on(self, s0, s1):
+        found, level = region_level(float(s0), float(s1), *self.constant_regions())
+        if found:
+            return level
+        i0, i1 = np.searchsorted(self.s, [s0, s1])
+        window = self.z[max(i0 - 1, 0):min(i1 + 1, len(self.z))]
+        return float(window[0]) if np.all(window == window[0]) else None
+
+    def extent(self):
+        return float(self.s[0]), float(self.s[self._n - 1])
 
     def height_slope(self, x: float, y: float) -> tuple[float, float]:
         """(z [m], dz/dy [1]) at the world point (x, y) [m]."""
         return grid_height_slope(float(x), float(y), self.xs, self.ys, self.Z)
+
+    def gradient(self, x: float, y: float) -> tuple[float, float]:
+        """(dz/dx, dz/dy) [1] at the world point (x, y) [m] (:func:`grid_gradient`)."""
+        return grid_gradient(float(x), float(y), self.xs, self.ys, self.Z)
 
 
 def varies_across(profile: Profile) -> bool:
@@ -893,3 +1006,12 @@ def cross_slope_at(profile: Profile, x: float, y: float) -> float:
     if isinstance(profile, GridProfile):
         slope += profile.height_slope(x, y)[1]
     return float(slope)
+
+
+def cross_slope_along(profile: Profile, x: float, y: float, psi: float) -> float:
+    """The road's slope across a wheel plane of heading psi [rad] at the world point (x, y) [m]: dz/dn [1] along the
+    plane's left normal n = (-sin psi, cos psi) (at psi = 0, dz/dy: :func:`cross_slope_at`); 0 on a road constant
+    across y."""
+    c = getattr(profile, "cross_slope", 0.0)
+    gx, gy = profile.gradient(x, y) if isinstance(profile, GridProfile) else (0.0, 0.0)
+    return float(-math.sin(psi) * gx + math.cos(psi) * (gy + c))

@@ -3,7 +3,7 @@
 The system (:func:`vehicle_system`): components ``body`` (``Vehicle.fmu``) and ``tire_fl``, ``tire_fr``,
 ``tire_rl``, ``tire_rr`` (four instances of ``TireRing.fmu``, spin_mode 'speed': the body integrates the wheel
 spin). Connections per wheel w: body ``axle_x_w``, ``axle_y_w``, ``axle_z_w``, ``speed_w``, ``lateral_velocity_w``,
-``camber_w``, ``yaw_rate_w``, ``spin_speed_w`` -> the tire's inputs of the same name; the tire's ``Fx``, ``Fy``,
+``camber_w``, ``yaw_rate_w``, ``heading_w``, ``spin_speed_w`` -> the tire's inputs of the same name; the tire's ``Fx``, ``Fy``,
 ``Fz``, ``Mx``, ``My``, ``Mz`` -> body ``Fx_w`` ... ``Mz_w``. Every tire gets the same ``road_profile``: the world
 road, sampled by each tire at its own world x, y (README, "World road").
 
@@ -30,7 +30,7 @@ import numpy as np
 from .ssp import PARAMETER_SET, Component, System, read_package, write_package
 
 WHEELS = ("fl", "fr", "rl", "rr")
-BODY_TO_TIRE = ("axle_x", "axle_y", "axle_z", "speed", "lateral_velocity", "camber", "yaw_rate")
+BODY_TO_TIRE = ("axle_x", "axle_y", "axle_z", "speed", "lateral_velocity", "camber", "yaw_rate", "heading")
 TIRE_TO_BODY = ("Fx", "Fy", "Fz", "Mx", "My", "Mz")
 #: the spin exchange: the tires integrate the spin (body parameter spin_in_body = 0, tire spin_mode 'torque') or the
 #: body does (1, 'speed'); (body output -> tire input, tire output -> body input)
