@@ -6,7 +6,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from tire_fmu.roads.profiles import GridProfile, RoadError, cross_slope_at, profile_from_spec, read_grid_csv
+from tire_fmu.roads.profiles import (LINE_CAPACITY, GridProfile, RoadError, cross_slope_at, profile_from_spec,
+                                     read_grid_csv)
 
 
 def test_grid_csv_errors_name_the_file_row_and_column(tmp_path):
@@ -31,7 +32,10 @@ def test_grid_road_is_bilinear_and_its_section_the_tabulated_profile():
     g = GridProfile([0.0, 1.0, 2.0], [-1.0, 1.0], np.array([[0.0, 0.0], [0.0, 0.04], [0.0, 0.0]]))
     assert g.height_slope(0.5, 0.5) == pytest.approx((0.015, 0.01), rel=1e-12)
     g.set_lateral_position(0.5)
-    np.testing.assert_allclose(g.z, [0.0, 0.03, 0.0], rtol=1e-12)
+    np.testing.assert_allclose(g.z[:3], [0.0, 0.03, 0.0], rtol=1e-12)
+    # the section's unused capacity (room for a section along a heading) holds the last height
+    assert len(g.z) == LINE_CAPACITY and np.all(g.z[3:] == g.z[2]) and np.all(np.diff(g.s) > 0)
+    assert g.constant_regions() == (0.0, 1.0, 0.0, 2.0, 1.0, 0.0) and g.extent() == (0.0, 2.0)
     assert g.height(np.array([0.5]))[0] == pytest.approx(0.015, rel=1e-12)   # = the bilinear height
 
 

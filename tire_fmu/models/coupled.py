@@ -419,12 +419,14 @@ class CoupledTireModel:
             half = p.R + p.h0 + 0.1 + abs(speed) * (dt + 2.0 * self.h)
             self.road_contact.set_line(axle_x, self.axle_y, psi, x_p, s_now - half, s_now + half, y_under)
 
-    def _commit_path(self, axle_x: float, d: float) -> None:
-        """The step with the heading went through: its inputs are the last ones."""
+    def _commit_path(self, axle_x: float, d: float, x_p: float) -> None:
+        """The step with the heading went through (axle_x [m] its world input, x_p = axle_x + d [m] the in-plane
+        one): its inputs are the last ones, and the outputs in the world (:meth:`_world_outputs`)."""
         self._d = d
         self._X_last = axle_x
         self._Y_last = self.axle_y
         self._psi_last = self.heading
+        self._world_outputs(x_p, self._w[rs.W_BAD] == 0.0)
 
     def _world_outputs(self, x_p: float, w_out: bool) -> None:
         """belt_x as the world x on the heading's path: axle_x + (belt_x - x_p) cos psi (the belt's offset along the
@@ -639,12 +641,9 @@ class CoupledTireModel:
         if speed < 0.0:
             self._check_direction(speed)
         w, st = self._w, self._st
-        turned = self.turned
-        if turned:
-            # the heading's path (_wheel_path): the compiled step sees the in-plane axle coordinate x_p, not axle_x
-            world_x = axle_x
-            s_now = rs.grid_s_at(float(st[rs.OUT_T]), st[rs.T], st[rs.T_PREV], st[rs.S], st[rs.S_PREV])
-            axle_x, d = self._wheel_path(world_x, speed, dt, s_now)
+        turned, world_x = self.turned, axle_x
+        if turned:      # the heading's path (_wheel_path): the compiled step sees the in-plane axle coordinate x_p
+            axle_x, d = self._wheel_path(world_x, speed, dt, self.s_at(float(st[rs.OUT_T])))
         if self._speed_mode:
             # the held spin input: omega_a from the first grid point of the step on (undone by _roll_back)
             self._spin_before = st[rs.Y + OMEGA_A]
@@ -685,8 +684,7 @@ class CoupledTireModel:
                 raise ModelInputError("axle_z", axle_z, "contact solve failed: singular integrator matrix")
             code = rs.step_kernel(st, w, self._backup, self._pv, rd, table.tab, route.arrays(), self.output_vector)
         if turned:
-            self._commit_path(world_x, d)
-            self._world_outputs(axle_x, w[rs.W_BAD] == 0.0)
+            self._commit_path(world_x, d, axle_x)
         return int(w[rs.W_BAD])
 
     @staticmethod
