@@ -67,6 +67,13 @@ SCENARIOS = (
      lambda k: {"axle_y": 0.1 + 0.004 * k}),
     ("cross slope", {"road_profile": "flat:cross_slope=0.02"}, {}, {"axle_z": 0.30 + 0.02 * 0.775, "speed": 8.0,
                                                                     "axle_y": 0.775}, 100, 1e-3, None),
+    # the wheel's heading (issue 22): the grid road with a cross slope sampled along a turning heading (the line's
+    # samples in place, its gradient for road_cross_slope); a turning heading on the flat road (the projection only)
+    ("grid road at a heading", {"road_profile": "grid:path={grid},cross_slope=0.01"}, {},
+     {**_BASE, "axle_y": 0.1, "heading": 0.3}, 120, 1e-3,
+     lambda k: {"heading": 0.3 + 0.001 * k, "axle_x": 0.0076 * k, "axle_y": 0.1 + 0.0024 * k}),
+    ("flat road at a heading", {}, {}, {**_BASE, "heading": 0.5}, 60, 1e-3,
+     lambda k: {"heading": 0.5 + 0.001 * k, "axle_x": 0.007 * k, "axle_y": 0.0038 * k}),
     # spin mode 'speed' (issue 22): the rim spin prescribed (an infinite rim inertia in the kernels' parameters)
     ("spin mode speed", {"spin_mode": "speed"}, {}, {"axle_z": 0.30, "speed": 8.0, "spin_speed": 25.0}, 100, 1e-3,
      lambda k: {"spin_speed": 25.0 + 0.01 * k}),
