@@ -58,15 +58,16 @@ def _tire(road: str, inputs: dict, heading: float | None = None) -> TireInstance
     return inst
 
 
-def _run(inst: TireInstance, n: int, inputs) -> dict:
-    """n steps of DT, inputs(k) -> {name: value} for the step ending at (k + 1) DT; the OUT histories."""
+def _run(inst: TireInstance, n: int, inputs, k0: int = 0) -> dict:
+    """n steps of DT from k0 DT, inputs(k) -> {name: value} for the step ending at (k + 1) DT; the OUT histories."""
     out = {name: np.empty(n) for name in OUT}
-    for k in range(n):
+    for i in range(n):
+        k = k0 + i
         for name, value in inputs(k).items():
             inst.set(name, value)
         assert inst.do_step(k * DT, DT) == OK, inst.values["error_message"]
         for name in OUT:
-            out[name][k] = inst.get(name)
+            out[name][i] = inst.get(name)
     return out
 
 
@@ -262,3 +263,24 @@ def test_bad_heading_is_an_error_naming_it_and_the_value(value, axle_z):
     assert inst.do_step(0.0, DT) == ERROR
     message = inst.values["error_message"]
     assert "heading" in message and repr(value) in message, message
+
+
+def test_state_restored_mid_turn_on_a_grid_road_gives_the_same_bits(tmp_path, axle_z):
+    """Determinism: a snapshot (get_state, the FMU's fmi2GetFMUstate) taken mid-turn on a grid road with a cross
+    slope, restored and stepped again, repeats the outputs bit for bit (the heading's path d, the last inputs and
+    the line's window are rebuilt from the state)."""
+    xs, ys = np.linspace(-5.0, 20.0, 101), np.linspace(-3.0, 3.0, 13)
+    road = _grid(tmp_path / "g.csv", xs, ys, lambda X, Y: 0.004 * np.sin(2.0 * X + Y)) + ",cross_slope=0.02"
+    R = 15.0
+
+    def turn(k):
+        a = V * (k + 1) * DT / R
+        return {"axle_x": R * math.sin(a), "axle_y": R * (1.0 - math.cos(a)), "heading": a}
+    inst = _tire(road, {"axle_z": axle_z, "speed": V}, heading=0.0)
+    _run(inst, 50, turn)
+    state = inst.get_state()
+    first = _run(inst, 40, turn, k0=50)
+    inst.set_state(state)
+    again = _run(inst, 40, turn, k0=50)
+    for name in OUT:
+        assert np.array_equal(first[name], again[name]), name
