@@ -23,6 +23,11 @@ Inputs and their meaning:
                        coordinate under the axle advances by the integral of ``speed`` (backwards when < 0).
                        Not < 0 in preview mode (the road is buffered ahead in the forward direction).
     drive_torque [N.m] torque on the rim about +y (> 0 drives forward); 0 = free rolling.
+    heading      [rad] (:meth:`CoupledTireModel.set_heading`, with axle_y :meth:`~CoupledTireModel.set_lateral_position`)
+                       yaw of the wheel plane in the world (from +x about +z): the compiled step's axle coordinate
+                       is the world motion of (axle_x, axle_y) projected on the wheel plane, and a world road varying
+                       across y is sampled along the heading (:meth:`CoupledTireModel._wheel_path`); 0: along +x,
+                       today's arithmetic.
 Inputs are held over each communication step (FMI semantics: the values set before ``step`` apply on
 [t, t + dt]); axle positions are extrapolated with the slope of the last two inputs so that a moving axle
 has a velocity for the sidewall dampers.
