@@ -143,11 +143,12 @@ def test_ramp_is_seen_with_the_along_path_slope_point_by_point_and_in_the_loads(
 def test_transverse_strip_crossed_at_a_heading_is_longer_by_one_over_cos(tmp_path, axle_z):
     """A grid road with a strip 0.3 m wide and 10 mm high across the road (constant in y, 2 mm edges), crossed at
     heading psi = 0.8 rad from (0, 0) at 10 m/s.  Along the path the strip is z_strip(s cos psi): (1) closed form,
-    sample by sample the F_z of a tire at heading 0 on the grid stretched by 1/cos psi along x, within 1e-3 of the
-    event's 3 kN range (the line's samples, 1 mm, against the 2.9 mm edges along the path: measured 6.4e-4);
+    sample by sample the F_z of a tire at heading 0 on the grid stretched by 1/cos psi along x, within 1e-9 of the
+    event's 3 kN range (the line is sampled at every grid line it crosses, so its linear interpolation has the
+    strip's kinks exactly: rounding, measured 3e-10 N);
     (2) the event (F_z above half its peak) starts x1 (1/cos psi - 1) / V later and lasts w (1/cos psi - 1) / V
     longer than the crossing at heading 0 of the same grid (the footprint's own share cancels), within 0.5 ms (the
-    crossings interpolated between 1 ms samples; measured 0.1 ms / 0.03 ms)."""
+    crossings interpolated between 1 ms samples; measured 0.09 ms / 0.02 ms)."""
     psi, x1, w, h, e = 0.8, 1.0, 0.3, 0.01, 0.002
     xs = np.array([-10.0, x1, x1 + e, x1 + w - e, x1 + w, 60.0])
     zs = [0.0, 0.0, h, h, 0.0, 0.0]
@@ -160,7 +161,7 @@ def test_transverse_strip_crossed_at_a_heading_is_longer_by_one_over_cos(tmp_pat
     ref = _run(_tire(stretched, level), n, _along(0.0, 0.0, 0.0, lambda d: axle_z))["Fz"]
     square = _run(_tire(strip, level), n, _along(0.0, 0.0, 0.0, lambda d: axle_z))["Fz"]
     assert np.ptp(fz) > 2500.0
-    assert np.max(np.abs(fz - ref)) <= 1e-3 * np.ptp(fz)
+    assert np.max(np.abs(fz - ref)) <= 1e-9 * np.ptp(fz)
     t = (np.arange(n) + 1) * DT
 
     def event(f):

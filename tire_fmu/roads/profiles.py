@@ -874,30 +874,82 @@ def grid_gradient(x, y, xs, ys, Z):
 
 
 @kernel
-def grid_line(xs, ys, Z, x_ref, y_ref, cos_psi, sin_psi, s_ref, s_lo, ds, n, cross, y_lift, s_out, z_out):
+def _line_crossings(grid, ref, direction, d_lo, d_hi, out, m):
+    """Append to out[m:] the parameters d (ref + d direction on the grid line) in (d_lo, d_hi) where the line
+    crosses a value of ``grid`` (strictly inside); returns the new count, or -1 if out has no room."""
+    if abs(direction) < 1e-12:
+        return m
+    a, b = ref + d_lo * direction, ref + d_hi * direction
+    lo, hi = min(a, b), max(a, b)
+    i0 = np.searchsorted(grid, lo, side="right")
+    i1 = np.searchsorted(grid, hi, side="left")
+    for i in range(i0, i1):
+        if m >= len(out):
+            return -1
+        out[m] = (grid[i] - ref) / direction
+        m += 1
+    return m
+
+
+@kernel
+def grid_line(xs, ys, Z, x_ref, y_ref, cos_psi, sin_psi, s_ref, s_lo, s_hi, spacing, cross, y_lift, s_out, z_out):
     """The grid road along the line through the world point (x_ref, y_ref) [m] at heading psi, as a tabulated
-    profile in the model's road coordinate s [m]: the point at s is (x_ref + (s - s_ref) cos psi,
-    y_ref + (s - s_ref) sin psi), sampled at s_k = s_lo + k ds, k < n, into s_out, z_out (the heights plus the
-    cross slope's ramp cross (y - y_lift) [m] along the line); the samples beyond n hold the last height at 1 m
-    spacing (the section's unused capacity: a held end, as beyond a tabulated profile's)."""
-    for k in range(len(s_out)):
-        if k < n:
-            s = s_lo + k * ds
-            d = s - s_ref
-            y = y_ref + d * sin_psi
-            s_out[k] = s
-            z_out[k] = grid_height(x_ref + d * cos_psi, y, xs, ys, Z) + cross * (y - y_lift)
-        else:
-            s_out[k] = s_out[n - 1] + (k - n + 1) * 1.0
-            z_out[k] = z_out[n - 1]
+    profile in the model's road coordinate s [m] on [s_lo, s_hi]: the point at s is (x_ref + (s - s_ref) cos psi,
+    y_ref + (s - s_ref) sin psi); its height plus the cross slope's ramp cross (y - y_lift) [m].
+
+    Sampled at every crossing of a grid line (x = xs[i] or y = ys[j]: the kinks of the bilinear road along the line,
+    so that the linear interpolation between samples is exact at them) and at ``spacing`` [m] between (the line
+    crosses a cell's twist, quadratic along it); where that needs more than the arrays hold, uniformly on all of
+    them.  Samples closer than 1e-9 m are merged.  The samples beyond the n used hold the last height at 1 m spacing
+    (a held end, as beyond a tabulated profile's).
+
+    Returns:
+        (n, i_lo, i_hi): the samples used, and the ends of the leading and trailing runs of equal heights (the line's
+        level regions: at or before s[i_lo] the height is z[0], at or after s[i_hi] it is z[n - 1]).
+    """
+    cap = len(s_out)
+    d_lo, d_hi = s_lo - s_ref, s_hi - s_ref
+    nu = max(2, int(math.ceil((s_hi - s_lo) / spacing)) + 1)
+    d = np.empty(cap)
+    m = -1
+    if nu <= cap:
+        for k in range(nu):
+            d[k] = d_lo + (d_hi - d_lo) * k / (nu - 1)
+        m = _line_crossings(xs, x_ref, cos_psi, d_lo, d_hi, d, nu)
+        if m > 0:
+            m = _line_crossings(ys, y_ref, sin_psi, d_lo, d_hi, d, m)
+    if m < 0:                                            # too many: uniformly on the whole capacity
+        m = cap
+        for k in range(cap):
+            d[k] = d_lo + (d_hi - d_lo) * k / (cap - 1)
+    d[:m] = np.sort(d[:m])
+    n = 0
+    for k in range(m):
+        if n == 0 or d[k] > d[n - 1] + 1e-9:
+            d[n] = d[k]
+            n += 1
+    for k in range(n):
+        y = y_ref + d[k] * sin_psi
+        s_out[k] = s_ref + d[k]
+        z_out[k] = grid_height(x_ref + d[k] * cos_psi, y, xs, ys, Z) + cross * (y - y_lift)
+    for k in range(n, cap):
+        s_out[k] = s_out[n - 1] + (k - n + 1) * 1.0
+        z_out[k] = z_out[n - 1]
+    i_lo = 0
+    while i_lo + 1 < n and z_out[i_lo + 1] == z_out[0]:
+        i_lo += 1
+    i_hi = n - 1
+    while i_hi > 0 and z_out[i_hi - 1] == z_out[n - 1]:
+        i_hi -= 1
+    return n, i_lo, i_hi
 
 
 #: samples of a grid road's section (:class:`GridProfile`): at least this many, so that a section along a heading
 #: (:meth:`GridProfile.set_line`) has room for its window at :data:`LINE_SPACING` (beyond the samples in use the
 #: section holds its last height; a grid of fewer x values is padded so at heading 0 too, without a change of value)
 LINE_CAPACITY = 2048
-#: the largest spacing [m] of the samples along a heading (a tenth of a 205/55R16's half contact length at 4 kN, the
-#: size of a tread segment of 120 nodes): halved for a grid finer than 1 cm
+#: the largest spacing [m] of the samples along a heading between the grid lines it crosses (a tenth of a 205/55R16's
+#: half contact length at 4 kN, a third of a tread segment of 120 nodes)
 LINE_SPACING = 0.005
 
 
@@ -928,12 +980,13 @@ class GridProfile(TabulatedProfile):
         s = np.concatenate([self.xs, self.xs[-1] + np.arange(1, pad + 1, dtype=float)]) if nx >= 2 else self.xs
         super().__init__(s, np.zeros(len(s)), label)
         self._n = nx                                        # samples in use (the rest hold the last height)
+        self._on_line = False                               # the samples are a line's (set_line), not the x values
         self.y = math.nan
         self.set_lateral_position(0.0)
         self._max = self._max_grid = float(max(self.Z.max(), 0.0))      # a bound over every y
-        steps = np.concatenate([np.diff(self.xs), np.diff(self.ys)])
-        #: the spacing [m] of the samples along a heading (:meth:`set_line`)
-        self.line_spacing = min(LINE_SPACING, 0.5 * float(steps.min()))
+        self._levels = (0, nx - 1)                          # the used samples' level ends (:meth:`set_line`)
+        #: the spacing [m] of the samples along a heading between the grid lines (:meth:`set_line`)
+        self.line_spacing = LINE_SPACING
 
     @classmethod
     def from_csv(cls, path: str | Path) -> "GridProfile":
@@ -944,36 +997,40 @@ class GridProfile(TabulatedProfile):
         """See the road at the lateral position y [m] (the section z(x, y), in place)."""
         if y != self.y:
             nx = len(self.xs)
-            if self._n != nx:                               # back from a line: the grid's x values again
+            if self._on_line:                               # back from a line: the grid's x values again
                 self.s[:nx] = self.xs
                 self.s[nx:] = self.xs[-1] + np.arange(1, len(self.s) - nx + 1, dtype=float)
                 self._n = nx
+                self._on_line = False
             grid_section(self.xs, self.ys, self.Z, float(y), self.z[:nx])
             self.z[nx:] = self.z[nx - 1]
             self.y = float(y)
+            self._levels = (0, nx - 1)
             if hasattr(self, "_max_grid"):
                 self._max = self._max_grid
 
     def set_line(self, x_ref: float, y_ref: float, psi: float, s_ref: float, s_lo: float, s_hi: float,
                  cross: float = 0.0, y_lift: float = 0.0) -> None:
         """See the road along the heading psi [rad] (from world +x about +z): the road coordinate s [m] is at the
-        world point (x_ref + (s - s_ref) cos psi, y_ref + (s - s_ref) sin psi) [m]; sampled on [s_lo, s_hi] at
-        :attr:`line_spacing` or finer (coarser only where the window needs more than the arrays hold), in place.
-        ``cross`` [1] adds the cross slope's ramp cross (y - y_lift) along the line (y_lift [m]: where the model's
-        uniform lift took the cross slope's height)."""
-        cap = len(self.s)
-        n = min(cap, max(2, math.ceil((s_hi - s_lo) / self.line_spacing) + 1))
-        ds = (s_hi - s_lo) / (n - 1)
-        grid_line(self.xs, self.ys, self.Z, float(x_ref), float(y_ref), math.cos(psi), math.sin(psi), float(s_ref),
-                  float(s_lo), ds, n, float(cross), float(y_lift), self.s, self.z)
+        world point (x_ref + (s - s_ref) cos psi, y_ref + (s - s_ref) sin psi) [m]; sampled on [s_lo, s_hi] at the
+        grid lines it crosses and :attr:`line_spacing` between (:func:`grid_line`), in place; its level regions are
+        the runs of equal heights at the window's ends.  ``cross`` [1] adds the cross slope's ramp cross (y - y_lift)
+        along the line (y_lift [m]: where the model's uniform lift took the cross slope's height)."""
+        n, i_lo, i_hi = grid_line(self.xs, self.ys, self.Z, float(x_ref), float(y_ref), math.cos(psi), math.sin(psi),
+                                  float(s_ref), float(s_lo), float(s_hi), float(self.line_spacing), float(cross),
+                                  float(y_lift), self.s, self.z)
         self._n = n
+        self._levels = (i_lo, i_hi)
+        self._on_line = True
         self.y = math.nan                                   # the lateral section is to be recomputed
         # the bound of the contact search: the cross slope's ramp may rise above the grid's own heights
         self._max = max(self._max_grid, float(self.z[:n].max())) if cross != 0.0 else self._max_grid
 
     def constant_regions(self):
-        n = self._n
-        return float(self.s[0]), 1.0, float(self.z[0]), float(self.s[n - 1]), 1.0, float(self.z[n - 1])
+        # the ends of the used samples (the grid's x values: its ends, as a tabulated profile's), or along a line the
+        # runs of equal heights at the window's ends
+        n, (i_lo, i_hi) = self._n, self._levels
+        return float(self.s[i_lo]), 1.0, float(self.z[0]), float(self.s[i_hi]), 1.0, float(self.z[n - 1])
 
     def constant_on(self, s0, s1):
         found, level = region_level(float(s0), float(s1), *self.constant_regions())
