@@ -37,7 +37,8 @@ step (time constants >= 50 ms at the 1 ms step), the wheel spin exactly (constan
 Outputs per wheel (fl, fr, rl, rr) are the TireRing inputs of issue 22 (``tire_fmu/interface.py``): ``axle_x``,
 ``axle_y`` (world position of the wheel centre), ``axle_z`` (its height), ``speed`` and ``lateral_velocity`` (its
 velocity in the wheel frame), ``camber`` (the part ``roll_camber`` of the body roll the wheel follows, same sign as
-the tire's camber: both rotations about +x), ``yaw_rate`` (the body's) and ``spin_speed``. Inputs per wheel: the
+the tire's camber: both rotations about +x), ``yaw_rate`` (the body's), ``spin_speed`` and ``heading`` (the wheel
+plane's yaw in the world: body yaw psi + steer delta at the front, psi at the rear; appended after every output). Inputs per wheel: the
 six tire loads on the rim Fx, Fy, Fz, Mx, My (= spin_torque in spin mode 'speed'), Mz (C-axis, wheel frame).
 
 Status contract as :mod:`quarter_car_model` (0 OK, 1 Warning, 3 Error; no step is ever discarded).
@@ -182,6 +183,12 @@ OUTPUTS.update({
     "steer_angle": ("rad", "Steer angle of the front wheels [rad]"),
     "steering_wheel": ("rad", "Steering-wheel angle, driver + input [rad]"),
 })
+# the wheel's heading in the world (to the tire's heading input), appended after every output so that no value
+# reference of the Vehicle FMU moves
+for _w in WHEELS:
+    OUTPUTS[f"heading_{_w}"] = ("rad", f"Heading of the wheel plane's forward axis in the world, from +x about +z "
+                                f"(counter-clockwise positive; body yaw + steer at the front, body yaw at the rear; "
+                                f"to the tire's heading) [rad], wheel {_w}")
 ERROR_MESSAGE_DESCRIPTION = "Last error reported by the FMU (empty if none); also sent to the FMI logger"
 
 
@@ -276,9 +283,9 @@ def spin_step(omega: float, drive: float, tire: float, brake: float, inertia: fl
 #: the step reads and writes them every communication step)
 _WHEEL_KEYS = {n: tuple(f"{n}_{w}" for w in WHEELS)
                for n in (*_WHEEL_IN, *_WHEEL_OUT, "omega", "drive_torque", "brake_torque")}
-#: per wheel, the outputs _update_outputs writes (in its order) and the omega input it reads last
+#: per wheel, the outputs _update_outputs writes (0-8), the omega input it reads (9) and the heading output (10)
 _WHEEL_OUT_KEYS = tuple(tuple(f"{n}_{w}" for n in ("axle_x", "axle_y", "axle_z", "speed", "lateral_velocity", "camber",
-                                                  "yaw_rate", "spin_speed", "wheel_torque", "omega"))
+                                                  "yaw_rate", "spin_speed", "wheel_torque", "omega", "heading"))
                         for w in WHEELS)
 
 # state vector layout: ride (14: q = z, theta, phi, z_u1..4 deviations, then their rates), planar (6: X, Y, psi, u,
@@ -433,6 +440,7 @@ class VehicleModel(QuarterCarModel):
             v[keys[0]], v[keys[1]] = X + c * xc - s * yc, Y + s * xc + c * yc
             v[keys[2]], v[keys[3]], v[keys[4]] = k["z0"][i] + x[3 + i], vx_w, vy_w
             v[keys[5]], v[keys[6]], v[keys[7]] = camber, r, x[SPIN.start + i]
+            v[keys[10]] = psi + delta if i < 2 else psi              # heading: parallel steer (steering_ratio)
             v[keys[8]] = drive[i] - brake[i] * min(max(v[keys[9]] / eps, -1.0), 1.0)
         fx, fy, _mz = self._body_forces(delta)
         row_a, row_b = k["acc_row"]
