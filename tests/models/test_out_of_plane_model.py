@@ -238,3 +238,37 @@ def test_python_solved_routes_take_the_solve_node_shape(params):
     _, src_trap = _lateral_run(params, 200, road_profile=(
         "trapezoidal_cleat:height=0.01,top_width=0.02,ramp_length=0.01,position=1.0"))
     assert set(src_trap) == {1.0, 2.0}
+
+
+def test_lateral_force_is_smooth_in_the_load_where_contact_nodes_leave():
+    """F_y / F_z at a fixed slip angle (1.1 deg, 10.4 m/s) over a slow load ramp, 3.4 -> 3.1 kN in 4 s: the flat
+    table's solve changes its contact set by one node several times on the way (17 -> 16 nodes at 3.24 kN), and the
+    brush's footprint must follow continuously (``node_shape_kernel``: the pressure falls to zero at the solve's
+    interpolated edges).  With the edges half a cell beyond the outermost nodes, F_y jumped by 7 % within 4 N there
+    (the vehicle's steady circle showed the kink).  Smoothness: within 0.5 % of a quadratic in F_z (measured 0.14 %,
+    the brush's start transient and the cells' own small steps)."""
+
+    from tire_fmu.models.instance import TireInstance
+    from tire_fmu.simulation.python_runner import PythonRunner
+
+    V, alpha = 10.4, 0.019
+    z0 = PythonRunner().axle_height_for_load({}, 3400.0, V)
+    z1 = PythonRunner().axle_height_for_load({}, 3100.0, V)
+    inst = TireInstance()
+    for name, value in (("axle_z", z0), ("speed", V), ("lateral_velocity", -V * math.tan(alpha))):
+        inst.set(name, value)
+    inst.setup_experiment(0.0)
+    inst.enter_initialisation()
+    assert inst.exit_initialisation() == 0
+    t, rows, n = 0.0, [], 4000
+    for k in range(n + 500):                       # 0.5 s settling, then the ramp
+        inst.set("axle_z", z0 if k < 500 else z0 + (z1 - z0) * (k - 500) / n)
+        assert inst.do_step(t, 1e-3) == 0
+        t += 1e-3
+        if k >= 500:
+            rows.append(inst.values_of(("Fz", "Fy")))
+    fz, fy = np.array(rows).T
+    ratio = fy / fz
+    residual = ratio - np.polyval(np.polyfit(fz, ratio, 2), fz)
+    assert fz.max() - fz.min() > 250.0
+    assert np.abs(residual).max() <= 5e-3 * ratio.mean()

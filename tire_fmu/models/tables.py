@@ -25,7 +25,9 @@ from ..physics.contact import ContactSolver
 from ..physics.flexible_ring import RingCompliance
 from ..physics.rigid_ring import ContactForces
 from ..physics.out_of_plane import node_shape_kernel
-from ..physics.ring_step import CX_OUT_A, CX_OUT_NODE, CX_PHI, N_TAB, N_TAB_SHAPE, TAB_SHAPE, TAB_XC, table_lookup
+from ..physics.contact_kernel import RESULT_FRONT
+from ..physics.ring_step import (CX_OUT_A, CX_OUT_NODE, CX_PHI, CX_RES, N_TAB, N_TAB_SHAPE, TAB_SHAPE, TAB_XC,
+                                  table_lookup)
 from ..roads.profiles import Road
 
 SPEED_QUANTUM = 0.05        # m/s: the ring compliance is evaluated at the speed rounded to this step
@@ -113,8 +115,9 @@ class FlatTable:
         solver = self.solver
         b = solver.kernel_buffers()
         x, fz = np.zeros(N_TAB_SHAPE), np.zeros(N_TAB_SHAPE)
-        x_c = node_shape_kernel(float(r.contact_length), na, int(solver.band(R_l, 0.0).m), float(solver.R_e),
-                                float(solver.R_e * solver.dphi), b[CX_OUT_A], b[CX_OUT_NODE], b[CX_PHI], x, fz)
+        x_c = node_shape_kernel(float(r.contact_length), float(b[CX_RES][RESULT_FRONT]), na,
+                                int(solver.band(R_l, 0.0).m), float(solver.R_e), b[CX_OUT_A], b[CX_OUT_NODE], b[CX_PHI],
+                                x, fz)
         shape[:N_TAB_SHAPE] = fz / fz.sum()
         shape[TAB_XC - TAB_SHAPE] = x_c / r.contact_length
         return shape

@@ -39,8 +39,8 @@ _START_MARGIN = 3e-4
 STATUS_SETTLED, STATUS_CLEAR, STATUS_NEWTON_FAILED, STATUS_SINGULAR, STATUS_NOT_SETTLED, STATUS_NOT_FINITE = range(6)
 # entries of the kernel's result vector
 (RESULT_STATUS, RESULT_FZ, RESULT_FX, RESULT_MY, RESULT_LENGTH, RESULT_ITERATIONS, RESULT_GAP, RESULT_NA, RESULT_DETAIL,
- RESULT_SETS, RESULT_FACTORISATIONS, RESULT_RESTARTS) = range(12)
-N_RESULTS = 12
+ RESULT_SETS, RESULT_FACTORISATIONS, RESULT_RESTARTS, RESULT_FRONT) = range(13)
+N_RESULTS = 13
 # a contact set that keeps a prefix of the factorised set's nodes and adds at most this many more borders its
 # factors (border_factors) instead of a new factorisation: see _system
 BORDER_MAX_NODES = 3
@@ -545,6 +545,7 @@ def _results(R_e, phi_b, sp_b, active, gap, a, na, Fn, Ft, ce, se, ya, total_new
     res[RESULT_FX] = Fx
     res[RESULT_MY] = My
     res[RESULT_LENGTH] = front - rear
+    res[RESULT_FRONT] = front            # the leading edge [m] ahead of the belt centre (the brush's footprint)
     res[RESULT_ITERATIONS] = total_newton
     res[RESULT_GAP] = violation
     res[RESULT_NA] = na
@@ -647,7 +648,7 @@ def solve_kernel(R_l, m, z_band, phi, offset, T_gen, consts, geo, st, warm_y, ke
             updated.
         res: results (status, Fz, Fx_nominal, My, contact length, Newton iterations, complementarity gap,
             nodes in contact, failure detail, contact sets solved, Jacobian factorisations, cold restarts after a
-            failed warm start), written.
+            failed warm start, the interpolated leading edge [m] ahead of the belt centre), written.
         out_a: band positions of the contact nodes, front to rear, written [:na].
         out_node: per contact node F_n, F_t, p_sigma, p_tau, u, v, beta, written [:na].
     """

@@ -135,8 +135,9 @@ from scipy.optimize import root
 from ..parameters.out_of_plane import OutOfPlaneParameters
 from ..numerics._jit import LAPACK_GESV, LAPACK_INT, inline_kernel, kernel
 from .friction import mu_kernel
-from .contact_kernel import (OUT_PS as _OUT_PS, RESULT_FZ as _RES_FZ, RESULT_LENGTH as _RES_LEN,
-                             RESULT_NA as _RES_NA, RESULT_STATUS as _RES_STATUS, STATUS_SETTLED as _SETTLED)
+from .contact_kernel import (OUT_PS as _OUT_PS, RESULT_FRONT as _RES_FRONT, RESULT_FZ as _RES_FZ,
+                             RESULT_LENGTH as _RES_LEN, RESULT_NA as _RES_NA, RESULT_STATUS as _RES_STATUS,
+                             STATUS_SETTLED as _SETTLED)
 from .rigid_ring import (C_FZ as _C_FZ, C_K as _C_K, C_LEN as _C_LEN, C_N as _C_N, F_CX as _F_CX, F_S as _F_S,
                          OMEGA_B as _OMEGA_B, VX as _VX, slip_velocity)
 from .ring_step import (AXLE_VX as _RS_AXLE_VX, AXLE_VZ as _RS_AXLE_VZ, C as _RS_C, IN_AZ as _RS_IN_AZ, IN_RH as _RS_IN_RH,
@@ -561,30 +562,38 @@ def solved_nodes_kernel(Fz, length, n, rd, res, out_a, out_node, phi, x, fz):
             or res[_RES_LEN] != length or na < 1):
         return np.nan, 0.0
     R_e = rd[_RS_RE]
-    return node_shape_kernel(length, na, int(rd[_RS_BAND_M]), R_e, R_e * rd[_RS_DPHI], out_a, out_node, phi, x,
+    return node_shape_kernel(length, res[_RES_FRONT], na, int(rd[_RS_BAND_M]), R_e, out_a, out_node, phi, x,
                              fz), length
 
 
 @kernel
-def node_shape_kernel(length, na, m, R_e, dx, out_a, out_node, phi, x, fz):
-    """The solve's na contact nodes (band half-width m, node spacing dx = R_e dphi [m]; the solver's out_a, out_node,
-    phi) resampled on the brush's n_b = len(x) segments and stretched onto the contact length [m] (x [m], fz [N]
-    written): the body of :func:`solved_nodes_kernel`, also the flat-road table's footprint
-    (``models/tables.py``).
+def node_shape_kernel(length, front, na, m, R_e, out_a, out_node, phi, x, fz):
+    """The solve's na contact nodes (band half-width m; the solver's out_a, out_node, phi) resampled on the brush's
+    n_b = len(x) segments over the solve's contact (x [m], fz [N] written): the body of :func:`solved_nodes_kernel`,
+    also the flat-road table's footprint (``models/tables.py``).
+
+    Args:
+        length: the solve's contact length [m], its edges interpolated where the tread gap crosses zero.
+        front: its leading edge [m] ahead of the belt centre (the solve's ``RESULT_FRONT``; rear = front - length).
 
     Returns:
         x_c [m], the centre of the brush's footprint.
     """
     N = phi.shape[0]
-    front = -R_e * phi[(out_a[0] - m) % N] + 0.5 * dx
-    rear = -R_e * phi[(out_a[na - 1] - m) % N] - 0.5 * dx
+    rear = front - length
     nb = x.shape[0]
-    seg = (front - rear) / nb
+    seg = length / nb
     # The nodal forces are samples of the ring's contact pressure at the node centres, q_i = F_i / dx: between them
-    # the pressure is piecewise linear, and it falls to zero half a cell beyond the outermost nodes (a smooth ring's
-    # continuous contact has no pressure step at its edges; a cell-wise constant spread left one at the leading
-    # edge, where the brush stays adhesive however large the slip: |F_y(15 deg)| 0.979 mu F_z at 6 kN).  Knots run
-    # from the front to the rear: front, the na node centres, rear.
+    # the pressure is piecewise linear, and it falls to zero at the contact's edges, where the solve's tread gap
+    # crosses zero (a smooth ring's continuous contact has no pressure step at its edges; a cell-wise constant
+    # spread left one at the leading edge, where the brush stays adhesive however large the slip: |F_y(15 deg)|
+    # 0.979 mu F_z at 6 kN).  The edges are the interpolated ones, not half a cell beyond the outermost nodes: a node
+    # leaves the contact when its force and its gap reach zero together, and the interpolated edge is then at that
+    # node on both sides of the change, so the footprint's shape is continuous in the load.  Fixed at half a cell
+    # beyond the outermost node, the edge jumped by one cell when a node left (360 nodes, 3.24 kN: the pressure
+    # centre of the brush's footprint moved by 1.3 mm within 4 N of load, and F_y at a fixed slip angle of 1.1 deg
+    # by 7 %: the vehicle's steady circle saw it as a kink in its understeer curve).  Knots run from the front to
+    # the rear: front, the na node centres, rear.  The common factor 1 / dx of q cancels in the normalisation.
     total = 0.0
     centre = 0.0
     for i in range(na):
@@ -598,9 +607,11 @@ def node_shape_kernel(length, na, m, R_e, dx, out_a, out_node, phi, x, fz):
         x_hi, q_hi = front, 0.0
         for j in range(na + 1):
             if j < na:
-                x_lo, q_lo = -R_e * phi[(out_a[j] - m) % N], -out_node[j, _OUT_PS] / dx
+                x_lo, q_lo = -R_e * phi[(out_a[j] - m) % N], -out_node[j, _OUT_PS]
             else:
                 x_lo, q_lo = rear, 0.0
+            if x_lo > x_hi:                              # an edge node at the edge itself: an empty interval
+                x_lo = x_hi
             if e <= x_lo:
                 cum += 0.5 * (x_hi - x_lo) * (q_hi + q_lo)
             elif e < x_hi:
@@ -618,14 +629,7 @@ def node_shape_kernel(length, na, m, R_e, dx, out_a, out_node, phi, x, fz):
     x_r /= total
     for k in range(nb):
         x[k] += centre - x_r
-    front += centre - x_r
-    rear += centre - x_r
-    # onto the solve's contact length (edges interpolated), stretched about the pressure centre x_p (kept)
-    x_p = centre
-    stretch = length / (front - rear)
-    for k in range(nb):
-        x[k] = x_p + (x[k] - x_p) * stretch
-    return x_p + (0.5 * (front + rear) - x_p) * stretch
+    return 0.5 * (front + rear) + centre - x_r
 
 
 @kernel
