@@ -220,9 +220,9 @@ OUTPUTS: dict[str, Variable] = {v.name: v for v in (
           "displacement, the foot of the cambered belt R_l tan(camber_contact) and the pressure centre's lateral "
           "shift y_p (Mx_W = y_p Fz); with a heading, rotated by it as contact_point_x"),
     _real("contact_point_z", "output", "m", None, None, None,
-          "Height of the contact point [m]: the road's base level under the belt (belt_z less R_l, the belt centre's "
-          "height above it: uniform road_height, cross slope); an obstacle of the road profile under the footprint "
-          "is not included"),
+          "Height of the contact point [m]: the road surface under the footprint's pressure centre, the road's "
+          "base level under the belt (belt_z less R_l, the belt centre's height above it: uniform road_height, cross "
+          "slope) plus the road profile's height there (a cleat's top, a random road's height)"),
 )}
 
 ROAD_HEIGHT_MODES = ("uniform", "preview")

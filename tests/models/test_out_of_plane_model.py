@@ -203,6 +203,26 @@ def test_contact_point_is_the_pressure_centre_under_the_wheel(params):
     assert 0.0 < cambered.contact_point_y < R_l * math.tan(0.05)
 
 
+def test_contact_point_height_is_the_road_under_the_pressure_centre(params):
+    """contact_point_z is the road's surface under the footprint's pressure centre: on the top of a 10 mm high,
+    0.4 m wide box (the axle over its middle, the whole footprint, 0.1 m, on it) the box's height, before it the level
+    road, under a uniform
+    road_height lift the lift on top of both (closed form: the profile's height at the pressure centre's road
+    coordinate, plus the lift)."""
+    road = "rectangular_cleat:height=0.01,width=0.4,position=1.0"
+    for lift in (0.0, 0.003):
+        m = OutOfPlaneTireModel(params, ModelConfig(road_profile=road))
+        m.initialise(axle_z=Z + lift, speed=2.0, road_height=lift)
+        heights = {}
+        for k in range(650):                        # 1.3 m at 2 m/s: the axle from 0 to 1.3 m (the box: 1.0-1.4 m)
+            m.advance(1e-3, lift, 0.0, Z + lift, 2.0, 0.0)
+            s = 2.0 * (k + 1) * 1e-3
+            if abs(s - 0.4) < 1e-9 or abs(s - 1.2) < 1e-9:
+                heights[round(s, 3)] = m._step_outputs().contact_point_z
+        assert heights[0.4] == pytest.approx(lift, abs=1e-12)          # 0.4 m ahead of the box: the level road
+        assert heights[1.2] == pytest.approx(lift + 0.01, abs=1e-12)   # the footprint on the box's top
+
+
 def _lateral_run(params, n=300, **config):
     """2 deg at ~4 kN, 60 km/h: (F_y per step, the footprint source per step: 1 the contact solve's node shape, 2 the
     flat table's stored solve shape, 0 Pacejka's parabola)."""

@@ -216,8 +216,9 @@ class OutOfPlaneTireModel:
         centre (the brush nodes' sum of f_z x / F_z, x from the belt centre) ahead of belt_x; laterally axle_y plus
         the belt's displacement y_b, the cambered belt's foot R_l tan(gamma_a + gamma_b) (C-axis: camber about +x
         moves the bottom of the wheel to +y) and the rows' pressure-centre shift y_p (``contact_slips_kernel``);
-        height belt_z - R_l (R_l is the belt centre's height above the road's base level).  Airborne: no pressure
-        centre, no y_p."""
+        height the road's under the pressure centre: its base level belt_z - R_l (R_l is the belt centre's height
+        above it: the uniform lift and a cross slope's) plus the road profile's height at the pressure centre's road
+        coordinate (a cleat's top, a random road's height).  Airborne: no pressure centre, no y_p."""
         u, y = self._u, self._y
         gamma = u[op.U_GA] + y[op.GAM_B]
         R_l = u[op.U_RL]
@@ -239,7 +240,9 @@ class OutOfPlaneTireModel:
         else:
             out[_CP_X] = out[_BELT_X] + x_p
             out[_CP_X + 1] = inner.axle_y + y[op.Y_B] + R_l * math.tan(gamma) + y_p
-        out[_CP_X + 2] = out[_BELT_Z] - R_l
+        st = inner._st
+        out[_CP_X + 2] = out[_BELT_Z] - R_l + inner.road_contact.height_at(inner.s_at(float(st[rs.OUT_T]))
+                                                                           + float(st[rs.Y]) + x_p)
 
     def _solve_arrays(self, speed: float) -> tuple:
         """(route vector, results, contact positions, per-node output, node angles) of the contact solver at

@@ -258,6 +258,13 @@ class RoadContact:
     def _profile(self) -> Profile:
         return self.preview if self.preview is not None else self.road.profile
 
+    def height_at(self, s: float) -> float:
+        """Road height [m] at road coordinate s [m] above the road's base level (the profile; in preview mode the
+        preview road plus the profile), without the uniform lift of the ``road_height`` input: 0 on a flat road."""
+        if self.preview is None and isinstance(self.road.profile, FlatProfile):
+            return 0.0
+        return self._level(s)
+
     def _level(self, s: float) -> float:
         """Road height [m] at road coordinate s (the preview road plus the profile in preview mode)."""
         z0 = float(self._profile().height(np.array([s]))[0])
