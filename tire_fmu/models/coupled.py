@@ -123,6 +123,18 @@ _OUT_INDEX = {name: k for k, name in enumerate(rs.OUTPUT_FIELDS)}
 __all__ = ["CoupledTireModel", "ModelConfig", "ModelInputError", "n1_stiffness_increment"]
 
 
+def _held_input(name: str, value, unit: str) -> float:
+    """``value`` of the input ``name`` as a float held over the next steps, or ModelInputError naming it: not a number,
+    or not finite within +-MAX_ABS_INPUT[name] [unit] (NaN fails the comparison too)."""
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        raise ModelInputError(name, value, "must be a number") from None
+    if not abs(v) <= MAX_ABS_INPUT[name]:
+        raise ModelInputError(name, value, f"must be finite, magnitude at most {MAX_ABS_INPUT[name]:g} {unit}")
+    return v
+
+
 def n1_stiffness_increment(params: TireParameters) -> float:
     """dk_1 [N/m^2] added to the flexible ring's n = 1 modal stiffness (modelling choice 2).
 
@@ -261,14 +273,7 @@ class CoupledTireModel:
         Raises:
             ModelInputError: not a finite number within +-MAX_ABS_INPUT['spin_speed'] (the held value unchanged).
         """
-        try:
-            w = float(spin_speed)
-        except (TypeError, ValueError):
-            raise ModelInputError("spin_speed", spin_speed, "must be a number") from None
-        if not abs(w) <= MAX_ABS_INPUT["spin_speed"]:                 # NaN fails too
-            raise ModelInputError("spin_speed", spin_speed,
-                                  f"must be finite, magnitude at most {MAX_ABS_INPUT['spin_speed']:g} rad/s")
-        self.spin_speed = w
+        self.spin_speed = _held_input("spin_speed", spin_speed, "rad/s")
 
     def _static_state(self, contact_at, V: float, T: float, T_input, dz_min: float):
         """The steady rolling state (y, c) of :meth:`RigidRing.static_state` for the drive torque T [N.m]; in spin
@@ -333,12 +338,7 @@ class CoupledTireModel:
         constant across y is unaffected (the value is only kept).  Held until the next call (an input held over a
         communication step).
         """
-        try:
-            y = float(axle_y)
-        except (TypeError, ValueError):
-            raise ModelInputError("axle_y", axle_y, "must be a number") from None
-        if not (math.isfinite(y) and abs(y) <= MAX_ABS_INPUT["axle_y"]):
-            raise ModelInputError("axle_y", axle_y, f"must be finite, magnitude at most {MAX_ABS_INPUT['axle_y']:g}")
+        y = _held_input("axle_y", axle_y, "m")
         if y == self.axle_y:
             return
         self.axle_y = y
@@ -356,13 +356,7 @@ class CoupledTireModel:
         Raises:
             ModelInputError: not a finite number within +-MAX_ABS_INPUT['heading'] (the held value unchanged).
         """
-        try:
-            psi = float(heading)
-        except (TypeError, ValueError):
-            raise ModelInputError("heading", heading, "must be a number") from None
-        if not abs(psi) <= MAX_ABS_INPUT["heading"]:                 # NaN fails too
-            raise ModelInputError("heading", heading,
-                                  f"must be finite, magnitude at most {MAX_ABS_INPUT['heading']:g} rad")
+        psi = _held_input("heading", heading, "rad")
         if self.config.drum_radius == 0.0:
             was = self.turned
             self.heading = psi
