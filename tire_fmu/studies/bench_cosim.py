@@ -83,11 +83,19 @@ def axle_height(road: str = ROUGH_ROAD, load: float = ROUGH_LOAD, speed: float =
     return PythonRunner().axle_height_for_load({"road_profile": road}, load, speed)
 
 
-def run_master(master: str, fmu, n: int, tires: int, axle_z: float, road: str = ROUGH_ROAD) -> dict:
+def _pinned(cpu: int | None):
+    """A ``preexec_fn`` that pins the child process (and every thread it starts) to processor ``cpu`` (None: no)."""
+    if cpu is None or not hasattr(os, "sched_setaffinity"):
+        return None
+    return lambda: os.sched_setaffinity(0, {cpu})
+
+
+def run_master(master: str, fmu, n: int, tires: int, axle_z: float, road: str = ROUGH_ROAD,
+               cpu: int | None = None) -> dict:
     """``{"wall_us", "cpu_us"}`` per communication step of ``tires`` tires in ``master`` ("ecospy" or "libcosim"),
-    n steps after 50 of warm-up, in a fresh process (:data:`MASTER_RUN`)."""
+    n steps after 50 of warm-up, in a fresh process (:data:`MASTER_RUN`), pinned to processor ``cpu`` if given."""
     proc = subprocess.run([sys.executable, "-c", MASTER_RUN, master, str(fmu), str(n), str(tires), road, repr(SPEED),
-                           repr(axle_z)], capture_output=True, text=True, timeout=1800)
+                           repr(axle_z)], capture_output=True, text=True, timeout=1800, preexec_fn=_pinned(cpu))
     lines = [x for x in proc.stdout.splitlines() if x.startswith("RESULT ")]
     if not lines:
         raise RuntimeError(f"{master} run failed (exit {proc.returncode}): {proc.stderr[-2000:]}")
@@ -102,9 +110,12 @@ def master_figures(args=None) -> list[Figure]:
     quick = getattr(args, "quick", False)
     n, repeat = (500, 2) if quick else (2000, 4)
     runs = {"ecospy": [], "libcosim": []}
+    pinned = {"ecospy": [], "libcosim": []}
     for _ in range(repeat):                                      # interleaved: both see the same load
         for master in runs:
             runs[master].append(run_master(master, fmu, n, 1, z))
+        for master in pinned:
+            pinned[master].append(run_master(master, fmu, n, 1, z, cpu=0))
     med = {m: {k: statistics.median(r[k] for r in rs) for k in ("wall_us", "cpu_us")} for m, rs in runs.items()}
     ratio = {k: statistics.median(c[k] / e[k] for c, e in zip(runs["libcosim"], runs["ecospy"]))
              for k in ("wall_us", "cpu_us")}
@@ -116,7 +127,11 @@ def master_figures(args=None) -> list[Figure]:
             Figure("libcosim: wall time per step", med["libcosim"]["wall_us"], "us", section=sec),
             Figure("libcosim: CPU time per step (all threads)", med["libcosim"]["cpu_us"], "us", section=sec),
             Figure("libcosim / ecospy, wall time", ratio["wall_us"], "x", section=sec),
-            Figure("libcosim / ecospy, CPU time (the cost of a step)", ratio["cpu_us"], "x", 1.3, section=sec)]
+            Figure("libcosim / ecospy, CPU time (the cost of a step)", ratio["cpu_us"], "x", 1.3, section=sec),
+            Figure("libcosim / ecospy, CPU time, both pinned to one processor (libcosim's worker on the FMU's core)",
+                   statistics.median(c["cpu_us"] / e["cpu_us"] for c, e in zip(pinned["libcosim"],
+                                                                              pinned["ecospy"])), "x",
+                   section=sec)]
 
 
 # ---- four tires in one process, fmpy --------------------------------------------------------------------------
@@ -245,10 +260,11 @@ def c_host_thread_figures(args=None) -> list[Figure]:
 VEHICLE_SCENARIO = "vehicle_rough_road"
 
 
-def run_vehicle(master: str, duration: float, n_nodes: int | None = None) -> dict:
+def run_vehicle(master: str, duration: float, n_nodes: int | None = None, cpu: int | None = None) -> dict:
     """One run of :data:`VEHICLE_SCENARIO` (body + four tires, 1 ms) in ``master`` ("project", "libcosim" or
-    "ecospy") for ``duration`` [s], in a fresh process (``tire-fmu run``), the tires on ``n_nodes`` ring nodes (None:
-    the file's); its JSON summary (``real_time_factor``: stepping wall time / simulated time)."""
+    "ecospy") for ``duration`` [s], in a fresh process (``tire-fmu run``) pinned to processor ``cpu`` if given, the
+    tires on ``n_nodes`` ring nodes (None: the file's); its JSON summary (``real_time_factor``: stepping wall time /
+    simulated time)."""
     import tempfile
 
     try:
@@ -267,7 +283,7 @@ def run_vehicle(master: str, duration: float, n_nodes: int | None = None) -> dic
         with open(path, "w") as f:
             f.write(_toml(spec))
         proc = subprocess.run([sys.executable, "-m", "tire_fmu.cli.main", "run", path, "--out", tmp, "--json"],
-                              capture_output=True, text=True, timeout=1800)
+                              capture_output=True, text=True, timeout=1800, preexec_fn=_pinned(cpu))
         if proc.returncode != 0:
             raise RuntimeError(f"{master} vehicle run failed (exit {proc.returncode}): {proc.stderr[-2000:]}")
         return json.loads(proc.stdout.strip().splitlines()[-1])
@@ -289,18 +305,22 @@ def rtf_figures(args=None) -> list[Figure]:
     duration, repeat = (1.0, 1) if quick else (3.0, 3)
     runs: dict[tuple, list[float]] = {}
     for _ in range(repeat):
-        for key in (("libcosim", None), ("project", None), ("ecospy", None), ("libcosim", 360)):
-            runs.setdefault(key, []).append(run_vehicle(key[0], duration, key[1])["real_time_factor"])
+        for key in (("libcosim", None, None), ("libcosim", None, 0), ("project", None, None), ("ecospy", None, None),
+                    ("libcosim", 360, None)):
+            runs.setdefault(key, []).append(run_vehicle(*key[:1], duration, *key[1:])["real_time_factor"])
     control = trivial_ratio_control(args)
     med = {k: statistics.median(v) for k, v in runs.items()}
     sec = (f"full vehicle (body + 4 tires), {VEHICLE_SCENARIO} (4 mm random road, 60 km/h), 1 ms, {duration:g} s, "
            f"fresh processes, median of {repeat} interleaved runs ({os.cpu_count()} cores; 1-min load average "
            f"{os.getloadavg()[0]:.1f}); libcosim runs its FMUs in hardware_concurrency - 1 worker threads, 1 here")
-    return [Figure("libcosim, tires on 180 nodes: real-time factor", med[("libcosim", None)], "-", 0.5, section=sec),
-            Figure("project master, tires on 180 nodes: real-time factor", med[("project", None)], "-", 0.5,
+    return [Figure("libcosim, tires on 180 nodes: real-time factor", med[("libcosim", None, None)], "-", 0.5,
                    section=sec),
-            Figure("ecospy, tires on 180 nodes: real-time factor", med[("ecospy", None)], "-", section=sec),
-            Figure("libcosim, tires on the thesis's 360 nodes: real-time factor", med[("libcosim", 360)], "-",
+            Figure("libcosim pinned to one processor (its worker keeps the FMUs' caches warm): real-time factor",
+                   med[("libcosim", None, 0)], "-", 0.5, section=sec),
+            Figure("project master, tires on 180 nodes: real-time factor", med[("project", None, None)], "-", 0.5,
+                   section=sec),
+            Figure("ecospy, tires on 180 nodes: real-time factor", med[("ecospy", None, None)], "-", section=sec),
+            Figure("libcosim, tires on the thesis's 360 nodes: real-time factor", med[("libcosim", 360, None)], "-",
                    section=sec),
             Figure("control: one TireRing flat-road step through fmpy (about 25 us on a quiet machine)", control,
                    "us", section=sec)]
