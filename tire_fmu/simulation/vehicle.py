@@ -187,19 +187,17 @@ class ProjectMaster:
             dst.append(self.runners[b].var(bc).vr)
         for (a, b), (src, dst) in grouped.items():
             self.links[b].append((a, src, dst))
-        # the same links through value-reference arrays and a value buffer built once (fmpy's getReal / setReal
-        # build both at every call: the exchange cost 122 us a step of the rough-road vehicle)
-        self._transfers = {b: [_RealTransfer(self.runners[a], src, self.runners[b], dst) for a, src, dst in links]
-                           for b, links in self.links.items()}
+        # the exchange through value-reference arrays and buffers built once (fmpy's getReal / setReal build both at
+        # every call), every source read once and every destination set once per exchange (the body's 28 tire
+        # loads in one call, not four): _Exchange
+        self._exchange_plan = _Exchange(self.runners, self.links)
         # Jacobi: the FMUs' steps of one communication point are independent, so ``threads`` groups of them step in
         # parallel (the tires release the GIL in their compiled step); Gauss-Seidel is sequential by definition
         self.groups = step_groups(self.order, threads if coupling == "jacobi" else 1)
         self._pool = _StepPool(self.runners, self.groups) if len(self.groups) > 1 else None
 
     def _exchange(self, names: Sequence[str]) -> None:
-        for name in names:
-            for transfer in self._transfers[name]:
-                transfer()
+        self._exchange_plan(names)
 
     def initialise(self) -> float:
         """Parameters, initialisation mode, two passes of the exchange (outputs computed in initialisation mode
@@ -261,23 +259,54 @@ class ProjectMaster:
             runner.close()
 
 
-class _RealTransfer:
-    """One link's Real values from a source FMU to a destination FMU (fmi2GetReal into a buffer, fmi2SetReal from
-    it), with the value-reference arrays and the buffer built once; a failed call raises the runner's RunError."""
+class _Exchange:
+    """The Real connections of a system as fixed fmi2GetReal / fmi2SetReal calls: per source FMU one read of every
+    output any destination takes (value references and buffer built once), per destination one write of all its
+    connected inputs, gathered from the sources' buffers; the values are copied, not converted (the sequential
+    link-by-link exchange's values, bit for bit).  A failed call raises the runner's RunError."""
 
-    def __init__(self, src, svr: Sequence[int], dst, dvr: Sequence[int]):
+    def __init__(self, runners: Mapping[str, Any], links: Mapping[str, list[tuple[str, list[int], list[int]]]]):
         from fmpy.fmi2 import fmi2Real, fmi2ValueReference
 
-        n = len(svr)
-        self.src, self.dst, self.n = src, dst, n
-        self.svr = (fmi2ValueReference * n)(*svr)
-        self.dvr = (fmi2ValueReference * n)(*dvr)
-        self.buf = (fmi2Real * n)()
+        self.runners = runners
+        outputs: dict[str, list[int]] = {}
+        for dst_links in links.values():
+            for src, svr, _dvr in dst_links:
+                known = outputs.setdefault(src, [])
+                known.extend(vr for vr in svr if vr not in known)
+        self.sources = {src: ((fmi2ValueReference * len(vrs))(*vrs), len(vrs), (fmi2Real * len(vrs))())
+                        for src, vrs in outputs.items()}
+        self.plans = {}
+        for dst, dst_links in links.items():
+            dvrs = [vr for _src, _svr, dvr in dst_links for vr in dvr]
+            if not dvrs:
+                continue
+            gather = [(src, outputs[src].index(vr)) for src, svr, _dvr in dst_links for vr in svr]
+            self.plans[dst] = ((fmi2ValueReference * len(dvrs))(*dvrs), len(dvrs), (fmi2Real * len(dvrs))(),
+                               gather, sorted({src for src, _svr, _dvr in dst_links}))
 
-    def __call__(self) -> None:
-        src, dst = self.src, self.dst
-        src._call("fmi2GetReal", src.fmu.fmi2GetReal, src.fmu.component, self.svr, self.n, self.buf)
-        dst._call("fmi2SetReal", dst.fmu.fmi2SetReal, dst.fmu.component, self.dvr, self.n, self.buf)
+    def __call__(self, names: Sequence[str]) -> None:
+        """Update the inputs of the components ``names``, in that order, from their sources' present outputs: a
+        source is read when a destination first needs it and again after it was itself set in this call (in
+        initialisation mode a component's outputs follow its inputs), so each destination sees what a read just
+        before its write would give, as link by link."""
+        fresh: set[str] = set()
+        for name in names:
+            plan = self.plans.get(name)
+            if plan is None:
+                continue
+            vr, n, buf, gather, srcs = plan
+            for src in srcs:
+                if src not in fresh:
+                    svr, sn, sbuf = self.sources[src]
+                    r = self.runners[src]
+                    r._call("fmi2GetReal", r.fmu.fmi2GetReal, r.fmu.component, svr, sn, sbuf)
+                    fresh.add(src)
+            for i, (src, k) in enumerate(gather):
+                buf[i] = self.sources[src][2][k]
+            r = self.runners[name]
+            r._call("fmi2SetReal", r.fmu.fmi2SetReal, r.fmu.component, vr, n, buf)
+            fresh.discard(name)
 
 
 def step_groups(order: Sequence[str], threads: int) -> list[list[str]]:
