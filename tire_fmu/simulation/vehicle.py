@@ -191,6 +191,7 @@ class ProjectMaster:
         # every call), every source read once and every destination set once per exchange (the body's 28 tire
         # loads in one call, not four): _Exchange
         self._exchange_plan = _Exchange(self.runners, self.links)
+        self._record_plans: dict = {}
         # Jacobi: the FMUs' steps of one communication point are independent, so ``threads`` groups of them step in
         # parallel (the tires release the GIL in their compiled step); Gauss-Seidel is sequential by definition
         self.groups = step_groups(self.order, threads if coupling == "jacobi" else 1)
@@ -244,11 +245,25 @@ class ProjectMaster:
                    initialise_s=initialise_s, instantiate_s=self.instantiate_s)
         return out
 
-    def _record(self, rec_vr: Mapping[str, list[int]]) -> list[float]:
-        row: list[float] = []
-        for name in self.order:
-            if rec_vr[name]:
-                row += self.runners[name].fmu.getReal(rec_vr[name])
+    def _record(self, rec_vr: Mapping[str, list[int]]) -> np.ndarray:
+        """The recorded values of this communication point, component by component in :attr:`order`: one
+        fmi2GetReal per component into a buffer built once per ``rec_vr`` (fmpy's getReal builds its arrays at every
+        call), copied into one row."""
+        plan = self._record_plans.get(id(rec_vr))
+        if plan is None or plan[0] is not rec_vr:
+            from fmpy.fmi2 import fmi2Real, fmi2ValueReference
+
+            parts = [(self.runners[name], (fmi2ValueReference * len(rec_vr[name]))(*rec_vr[name]), len(rec_vr[name]),
+                      (fmi2Real * len(rec_vr[name]))()) for name in self.order if rec_vr[name]]
+            plan = (rec_vr, parts)
+            self._record_plans = {id(rec_vr): plan}
+        parts = plan[1]
+        row = np.empty(sum(p[2] for p in parts))
+        i = 0
+        for runner, vr, n, buf in parts:
+            runner._call("fmi2GetReal", runner.fmu.fmi2GetReal, runner.fmu.component, vr, n, buf)
+            row[i:i + n] = buf
+            i += n
         return row
 
     def close(self) -> None:
