@@ -17,6 +17,7 @@
 #include <dlfcn.h>
 #include <math.h>
 #include <pthread.h>
+#include <signal.h>
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -31,7 +32,8 @@
 static fmi2DoStepTYPE *do_step;
 static fmi2Component tires[MAX_TIRES];
 static double t_now[MAX_TIRES];
-static int n_steps, failed;
+static int n_steps;
+static volatile sig_atomic_t failed; /* set by any tire's thread on a failed step */
 static double dt = 1e-3;
 
 /* the FMU's value reference of `name`, or exit(3) */

@@ -292,3 +292,24 @@ def test_lateral_force_is_smooth_in_the_load_where_contact_nodes_leave():
     residual = ratio - np.polyval(np.polyfit(fz, ratio, 2), fz)
     assert fz.max() - fz.min() > 250.0
     assert np.abs(residual).max() <= 5e-3 * ratio.mean()
+
+
+def test_a_refused_step_leaves_the_friction_and_couplings_as_they_were(params):
+    """A step refused by the in-plane model (the axle 0.2 m into the road) after the layer set its inputs for it (a
+    new mu_scale, the lateral velocity, the lagged brush forces) leaves both layers as before: the same step with the
+    old inputs then gives what a model that never saw the refused one gives, bit for bit."""
+    vy = -V * math.tan(math.radians(4.0))
+
+    def settled():
+        m = OutOfPlaneTireModel(params, ModelConfig())
+        m.initialise(axle_z=Z, speed=V, lateral_velocity=vy)
+        for _ in range(100):
+            m.advance(1e-3, 0.0, 0.0, Z, V, 0.0, lateral_velocity=vy)
+        return m
+
+    a, b = settled(), settled()
+    with pytest.raises(ModelInputError):
+        a.advance(1e-3, 0.0, 0.0, Z - 0.2, V, 0.0, lateral_velocity=-vy, mu_scale=0.5)
+    a.advance(1e-3, 0.0, 0.0, Z, V, 0.0, lateral_velocity=vy)
+    b.advance(1e-3, 0.0, 0.0, Z, V, 0.0, lateral_velocity=vy)
+    assert np.array_equal(a.output_vector, b.output_vector)

@@ -150,12 +150,39 @@ def test_reversing_beyond_the_preview_buffer_is_refused(params, tmp_path):
     m.initialise(axle_z=Z, speed=5.0)
     for _ in range(600):                                    # 3 m at 5 m/s
         m.step(1e-3, 0.0, 0.0, Z, 5.0)
+    refused = None
+    for _ in range(600):
+        before = m.get_state()
+        try:
+            m.step(1e-3, 0.0, 0.0, Z, -5.0)
+        except ModelInputError as exc:
+            refused = exc
+            break
+    assert refused is not None and refused.variable == "speed" and "no longer buffered" in str(refused)
+    after = m.get_state()                                   # the refused step left the model as it was before it
+    m.set_state(before)
+    o_before = m.step(1e-3, 0.0, 0.0, Z, 5.0)
+    m.set_state(after)
+    o_after = m.step(1e-3, 0.0, 0.0, Z, 5.0)
+    assert math.isfinite(o_after.Fz) and o_after.Fz > 0.0
+    assert o_after.Fz == o_before.Fz and o_after.Fx == o_before.Fx and o_after.Fy == o_before.Fy
+
+
+def test_preview_checks_in_single_point_mode_and_at_standstill(params):
+    """The buffer's limit holds in the single-point contact too; and a refused step at standstill leaves the
+    preview buffer as it was (the standing sensor's new height would replace the last sample in place)."""
+    m = OutOfPlaneTireModel(params, ModelConfig(road_height_mode="preview", preview_distance=0.5,
+                                                contact_mode="single_point"))
+    m.initialise(axle_z=Z, speed=5.0)
+    for _ in range(600):
+        m.step(1e-3, 0.0, 0.0, Z, 5.0)
     with pytest.raises(ModelInputError) as exc:
-        for _ in range(600):
+        for _ in range(800):
             m.step(1e-3, 0.0, 0.0, Z, -5.0)
     assert exc.value.variable == "speed" and "no longer buffered" in str(exc.value)
-    state = m.get_state()
-    o = m.step(1e-3, 0.0, 0.0, Z, 5.0)
-    assert math.isfinite(o.Fz) and o.Fz > 0.0
-    m.set_state(state)
-    assert m.step(1e-3, 0.0, 0.0, Z, 5.0).Fz == o.Fz
+    m = OutOfPlaneTireModel(params, ModelConfig(road_height_mode="preview", preview_distance=0.5))
+    m.initialise(axle_z=Z, speed=0.0)
+    z_before = m.road_contact.preview.z.copy()
+    with pytest.raises(ModelInputError):
+        m.step(1e-3, 0.05, 0.0, Z - 0.22, 0.0)               # 0.05 m at the sensor, the axle far into the road
+    assert np.array_equal(m.road_contact.preview.z, z_before)

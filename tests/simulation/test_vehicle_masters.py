@@ -123,22 +123,30 @@ def test_spin_in_the_body_is_unstable_with_jacobi_and_stable_with_gauss_seidel(t
 
 
 def test_project_master_steps_the_tires_in_threads_bit_for_bit(package):
-    """Jacobi in the project master steps the tires in 2 threads (``ProjectMaster(threads=...)``): a Jacobi step of one
+    """Jacobi in the project master steps the FMUs in 2 threads (``ProjectMaster(threads=...)``): a Jacobi step of one
     FMU reads only its own inputs of the last communication point, so the threaded run is the sequential one, bit
-    for bit; and an FMU's failure in a worker thread is raised in the caller, naming the tire (the cleat's deep
-    penetration is not needed: a step size beyond the FMUs' largest fails their doStep)."""
+    for bit; a tire's failure in the worker thread is raised in the caller with that tire's message (tire_rl, in the
+    worker's group, put 0.2 m into the road: the deep-penetration error), and the workers stop."""
     from tire_fmu.simulation.runner import RunError
     from tire_fmu.simulation.vehicle import ProjectMaster, run_package, step_groups
 
     assert step_groups(["body", "tire_fl", "tire_fr", "tire_rl", "tire_rr"], 2) == [
-        ["body", "tire_fl", "tire_rl"], ["tire_fr", "tire_rr"]]
+        ["body", "tire_fr", "tire_rr"], ["tire_fl", "tire_rl"]]
+    assert step_groups(["a"], 2) == [["a"]]
     sequential = run_package(package, 0.1, DT, SIGNALS, threads=1)
     threaded = run_package(package, 0.1, DT, SIGNALS, threads=2)
     for name in SIGNALS:
         assert np.array_equal(sequential[name], threaded[name]), name
     pm = ProjectMaster(package, threads=2)
     try:
-        with pytest.raises(RunError, match="fmi2DoStep"):
-            pm.run(4.0, 2.0, SIGNALS)                # 2 s > the FMUs' largest communication step
+        assert pm.groups[1] == ["tire_fl", "tire_rl"]
+        pm.initialise()
+        rl = pm.runners["tire_rl"]
+        rl.fmu.setReal([rl.var("axle_z").vr], [0.1])
+        with pytest.raises(RunError) as exc:
+            pm._pool.step(0.0, DT)
+        assert "into the road" in str(exc.value) and "axle_z" in str(exc.value)
+        workers = pm._pool._threads
     finally:
         pm.close()
+    assert not any(th.is_alive() for th in workers)

@@ -341,12 +341,19 @@ class OutOfPlaneTireModel:
                                                                              mu_scale)
         inner = self.inner
         lay = self._lay
+        pv_in = inner._pv
+        before = (pv_in[P_MU], self._pv[op.P_MU], pv_in[P_FXS], pv_in[P_FYL], pv_in[P_VSY])
         if mu_scale != self._layer_in[3]:
             self._set_friction(mu_scale)
-        inner._pv[P_FXS] = lay[L_SCALE]
-        inner._pv[P_FYL] = lay[L_FY]
-        inner._pv[P_VSY] = lateral_velocity
-        code = inner.advance(dt, road_height, axle_x, axle_z, speed, drive_torque, checked=checked)
+        pv_in[P_FXS] = lay[L_SCALE]
+        pv_in[P_FYL] = lay[L_FY]
+        pv_in[P_VSY] = lateral_velocity
+        try:
+            code = inner.advance(dt, road_height, axle_x, axle_z, speed, drive_torque, checked=checked)
+        except ModelInputError:
+            # a refused step leaves both layers as they were: the couplings and the friction set for it too
+            pv_in[P_MU], self._pv[op.P_MU], pv_in[P_FXS], pv_in[P_FYL], pv_in[P_VSY] = before
+            raise
         self._layer_in = [lateral_velocity, camber, yaw_rate, mu_scale]
         # _run_layer, inline (the FMU's hot path)
         lay[L_DT] = dt

@@ -35,10 +35,10 @@ class PreviewRoad(Profile):
 
     The buffer keeps the road from ``keep_behind`` behind the furthest axle position on, so a tire may reverse over
     road it has passed (issue 22): the samples are where the preview sensor saw the road, and a sensor moving back
-    over buffered road adds nothing (the first sample at a place is kept).  Before anything was dropped, the road
-    before the first sample is that sample's height (the start's convention, as forward); once samples were
-    dropped, :attr:`exact_from` is where the buffered road begins, and a footprint behind it is refused by
-    :meth:`RoadContact.contact`.
+    over buffered road adds nothing (at standstill the latest height at the sensor's place replaces the last
+    sample).  Road before the first sample was never seen and is that sample's height (the start's convention,
+    forward as when reversing behind the start); once samples were dropped, :attr:`exact_from` is where the
+    buffered road begins, and a footprint behind it is refused by :meth:`RoadContact.contact`.
     """
 
     def __init__(self, keep_behind: float = 2.0):
@@ -51,9 +51,12 @@ class PreviewRoad(Profile):
     def add(self, s: float, z: float, s_now: float) -> None:
         """Record the road height z [m] at road coordinate s [m]; drop samples far behind s_now [m]."""
         if len(self.s) and s <= self.s[-1]:
-            if s == self.s[-1]:
+            if s == self.s[-1] and z != self.z[-1]:
+                # standing still: the latest height at that place replaces the sample, in a new array (a rejected
+                # step restores the arrays it saved, CoupledTireModel._roll_back)
+                self.z = self.z.copy()
                 self.z[-1] = z
-            return  # standing still or reversing: keep the earliest sample at that place
+            return  # reversing: a sensor moving back over buffered road adds nothing
         self.s = np.append(self.s, s)
         self.z = np.append(self.z, z)
         keep = self.s >= s_now - self.keep_behind
@@ -222,18 +225,13 @@ class RoadContact:
         if R_l - self.params.R - self.params.h0 - 0.005 > z_max:
             return ContactForces.none()
         if self.config.contact_mode == "single_point":
+            self._check_buffered(s_belt, speed)
             return self._flat(solver, table, R_l - self._level(s_belt))
         band = solver.band(R_l, z_max)
         if band is None:
             return ContactForces.none()
         half = (band.m + 1) * solver.R_e * solver.dphi          # solver.footprint_half_width(R_l, z_max)
-        if self.preview is not None and s_belt - half < self.preview.exact_from:
-            # reversed beyond the buffered road: its samples there were dropped (ModelInputError: the step is
-            # rejected with the state unchanged, CoupledTireModel.advance)
-            raise ModelInputError("speed", speed, f"the tire reversed onto preview road no longer buffered: the "
-                                  f"footprint reaches back to road coordinate {s_belt - half:.4f} m, the buffer starts "
-                                  f"at {self.preview.exact_from:.4f} m (it keeps {self.preview.keep_behind:g} m "
-                                  "behind the furthest axle position)")
+        self._check_buffered(s_belt - half, speed)
         const = self._constant_level(s_belt - half, s_belt + half)
         if const is not None and self.runout is None:
             return self._flat(solver, table, R_l - const)
@@ -257,6 +255,17 @@ class RoadContact:
 
     def _profile(self) -> Profile:
         return self.preview if self.preview is not None else self.road.profile
+
+    def _check_buffered(self, s_rear: float, speed: float) -> None:
+        """Refuse a contact whose rear end s_rear [m] lies on preview road that was buffered and dropped (a tire
+        reversed more than the buffer keeps): ModelInputError naming speed, the step rejected with the state
+        unchanged (``CoupledTireModel.advance``).  Road never sampled, before the first sample, is level at the first
+        sample's height (the start's convention, forward as when reversing behind the start)."""
+        if self.preview is not None and s_rear < self.preview.exact_from:
+            raise ModelInputError("speed", speed, f"the tire reversed onto preview road no longer buffered: the "
+                                  f"footprint reaches back to road coordinate {s_rear:.4f} m, the buffer starts at "
+                                  f"{self.preview.exact_from:.4f} m (it keeps {self.preview.keep_behind:g} m behind "
+                                  "the furthest axle position)")
 
     def height_at(self, s: float) -> float:
         """Road height [m] at road coordinate s [m] above the road's base level (the profile; in preview mode the

@@ -545,13 +545,11 @@ def solved_nodes_kernel(Fz, length, n, rd, res, out_a, out_node, phi, x, fz):
 
     Used when the in-plane step's last contact (F_z, length, n nodes) is the compiled solve's (route
     ``ROUTE_SAMPLED``; the solver's results ``res`` are then that contact's, bit for bit, which a table contact
-    does not match).  Each of the solve's contact nodes (x_i = -R_e phi, band position p is node (p - m) mod N;
-    normal force -p_sigma of ``out_node``) spreads its force evenly over its cell [x_i - dx/2, x_i + dx/2],
-    dx = R_e dphi; the span of the cells from the front node's to the rear node's (a gap in the contact set, as on
-    a cleat, carries no load) is cut into n_b equal segments that take the force of the cells over them (the forces
-    sum to F_z); the segments are then stretched about their pressure centre x_p (kept: the solve's lever) onto the
-    solve's contact length 2a (its edges interpolated; the cells' span is up to one node longer or shorter: F_y
-    grows with a^2).
+    does not match).  The solve's contact nodes (x_i = -R_e phi, band position p is node (p - m) mod N; normal force
+    -p_sigma of ``out_node``) sample a pressure that is linear between them and zero at the solve's interpolated
+    contact edges (its leading edge ``RESULT_FRONT``, the trailing one a contact length 2a behind); the contact is
+    cut into n_b equal segments that take that pressure's force over them, scaled to the nodes' F_z and shifted to
+    the solve's pressure centre (:func:`node_shape_kernel`).
 
     Returns:
         (x_c [m] centre, 2a [m] length of the brush's footprint), or (NaN, 0) with nothing written when the contact

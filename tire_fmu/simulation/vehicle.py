@@ -325,14 +325,13 @@ class _Exchange:
 
 
 def step_groups(order: Sequence[str], threads: int) -> list[list[str]]:
-    """The components in ``threads`` groups stepped in parallel: the tires dealt round-robin (they cost about the
-    same, ~0.1 ms a step on the rough road), every other component (the body, cheap) in the first group, which the
-    calling thread steps."""
-    tires = [n for n in order if n.startswith("tire_")]
-    groups: list[list[str]] = [[n for n in order if not n.startswith("tire_")]] + [[] for _ in range(threads - 1)]
-    for k, name in enumerate(tires):
-        groups[k % threads].append(name)
-    return [g for g in groups if g]
+    """The components in ``threads`` groups stepped in parallel, dealt round-robin in document order (the vehicle's
+    body first, then its four tires: the body and two tires in the first group, which the calling thread steps, two
+    tires in the second).  Fewer components than threads: one group each."""
+    groups: list[list[str]] = [[] for _ in range(max(1, min(threads, len(order))))]
+    for k, name in enumerate(order):
+        groups[k % len(groups)].append(name)
+    return groups
 
 
 class _StepPool:
@@ -364,29 +363,35 @@ class _StepPool:
             self._errors.append((k, exc))
 
     def _work(self, k: int) -> None:
-        while True:
-            self._start.wait()
-            if self._stop:
-                return
-            self._step_group(k)
-            self._end.wait()
+        try:
+            while True:
+                self._start.wait()
+                if self._stop:
+                    return
+                self._step_group(k)
+                self._end.wait()
+        except threading.BrokenBarrierError:
+            return                            # close() aborted the barriers (the caller stopped)
 
     def step(self, t: float, dt: float) -> None:
         """Step every group over [t, t + dt]; raises the first group's error (in group order) if any failed."""
         self._t, self._dt = t, dt
-        self._start.wait()
-        self._step_group(0)
-        self._end.wait()
+        try:
+            self._start.wait()
+            self._step_group(0)
+            self._end.wait()
+        except BaseException:
+            self.close()                      # an interrupt in the caller: no worker is left waiting
+            raise
         if self._errors:
             errors, self._errors = sorted(self._errors, key=lambda e: e[0]), []
             raise errors[0][1]
 
     def close(self) -> None:
+        """Stop the workers: they leave their barrier wait at once (the barriers are aborted) and are joined."""
         self._stop = True
-        try:
-            self._start.wait(timeout=5.0)
-        except threading.BrokenBarrierError:
-            pass
+        self._start.abort()
+        self._end.abort()
         for th in self._threads:
             th.join(timeout=5.0)
 

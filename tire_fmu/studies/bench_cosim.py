@@ -84,10 +84,13 @@ def axle_height(road: str = ROUGH_ROAD, load: float = ROUGH_LOAD, speed: float =
 
 
 def _pinned(cpu: int | None):
-    """A ``preexec_fn`` that pins the child process (and every thread it starts) to processor ``cpu`` (None: no)."""
+    """A ``preexec_fn`` that pins the child process (and every thread it starts) to one processor (None: no): the
+    ``cpu``-th of the processors this process may use (a container's cpuset need not start at 0)."""
     if cpu is None or not hasattr(os, "sched_setaffinity"):
         return None
-    return lambda: os.sched_setaffinity(0, {cpu})
+    allowed = sorted(os.sched_getaffinity(0))
+    target = allowed[cpu % len(allowed)]
+    return lambda: os.sched_setaffinity(0, {target})
 
 
 def run_master(master: str, fmu, n: int, tires: int, axle_z: float, road: str = ROUGH_ROAD,
