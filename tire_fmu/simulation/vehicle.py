@@ -191,7 +191,6 @@ class ProjectMaster:
         # every call), every source read once and every destination set once per exchange (the body's 28 tire
         # loads in one call, not four): _Exchange
         self._exchange_plan = _Exchange(self.runners, self.links)
-        self._record_plans: dict = {}
         # Jacobi: the FMUs' steps of one communication point are independent, so ``threads`` groups of them step in
         # parallel (the tires release the GIL in their compiled step); Gauss-Seidel is sequential by definition
         self.groups = step_groups(self.order, threads if coupling == "jacobi" else 1)
@@ -222,8 +221,9 @@ class ProjectMaster:
         for item in record:
             comp, var = item.split(".", 1)
             rec_vr[comp].append(self.runners[comp].var(var).vr)
+        reads = [_RealRead(self.runners[name], vrs) for name, vrs in rec_vr.items() if vrs]
         data = np.empty((n + 1, len(record)))
-        data[0] = self._record(rec_vr)
+        data[0] = self._record(reads)
         t0 = time.perf_counter()
         for k in range(n):
             t = self.system.start_time + k * dt
@@ -238,33 +238,17 @@ class ProjectMaster:
                 for name in self.order:
                     self._exchange([name])
                     self.runners[name]._call("fmi2DoStep", self.runners[name].fmu.doStep, t, dt, True, time=t)
-            data[k + 1] = self._record(rec_vr)
+            data[k + 1] = self._record(reads)
         stepping = time.perf_counter() - t0
         out = {item: data[:, i] for i, item in enumerate(record)}
         out.update(time=self.system.start_time + np.arange(n + 1) * dt, stepping_s=stepping,
                    initialise_s=initialise_s, instantiate_s=self.instantiate_s)
         return out
 
-    def _record(self, rec_vr: Mapping[str, list[int]]) -> np.ndarray:
-        """The recorded values of this communication point, component by component in :attr:`order`: one
-        fmi2GetReal per component into a buffer built once per ``rec_vr`` (fmpy's getReal builds its arrays at every
-        call), copied into one row."""
-        plan = self._record_plans.get(id(rec_vr))
-        if plan is None or plan[0] is not rec_vr:
-            from fmpy.fmi2 import fmi2Real, fmi2ValueReference
-
-            parts = [(self.runners[name], (fmi2ValueReference * len(rec_vr[name]))(*rec_vr[name]), len(rec_vr[name]),
-                      (fmi2Real * len(rec_vr[name]))()) for name in self.order if rec_vr[name]]
-            plan = (rec_vr, parts)
-            self._record_plans = {id(rec_vr): plan}
-        parts = plan[1]
-        row = np.empty(sum(p[2] for p in parts))
-        i = 0
-        for runner, vr, n, buf in parts:
-            runner._call("fmi2GetReal", runner.fmu.fmi2GetReal, runner.fmu.component, vr, n, buf)
-            row[i:i + n] = buf
-            i += n
-        return row
+    @staticmethod
+    def _record(reads: Sequence["_RealRead"]) -> np.ndarray:
+        """The recorded values of this communication point, component by component in :attr:`order`, as one row."""
+        return np.concatenate([read() for read in reads]) if reads else np.empty(0)
 
     def close(self) -> None:
         if self._pool is not None:
@@ -272,6 +256,24 @@ class ProjectMaster:
             self._pool = None
         for runner in self.runners.values():
             runner.close()
+
+
+class _RealRead:
+    """One fmi2GetReal of fixed value references of one FMU into a buffer built once (fmpy's getReal builds its
+    arrays at every call); calling it reads them and returns the buffer (a ctypes array of fmi2Real); a failed
+    call raises the runner's RunError."""
+
+    def __init__(self, runner, vrs: Sequence[int]):
+        from fmpy.fmi2 import fmi2Real, fmi2ValueReference
+
+        self.runner, self.n = runner, len(vrs)
+        self.vr = (fmi2ValueReference * self.n)(*vrs)
+        self.buf = (fmi2Real * self.n)()
+
+    def __call__(self):
+        r = self.runner
+        r._call("fmi2GetReal", r.fmu.fmi2GetReal, r.fmu.component, self.vr, self.n, self.buf)
+        return self.buf
 
 
 class _Exchange:
@@ -289,8 +291,7 @@ class _Exchange:
             for src, svr, _dvr in dst_links:
                 known = outputs.setdefault(src, [])
                 known.extend(vr for vr in svr if vr not in known)
-        self.sources = {src: ((fmi2ValueReference * len(vrs))(*vrs), len(vrs), (fmi2Real * len(vrs))())
-                        for src, vrs in outputs.items()}
+        self.sources = {src: _RealRead(runners[src], vrs) for src, vrs in outputs.items()}
         self.plans = {}
         for dst, dst_links in links.items():
             dvrs = [vr for _src, _svr, dvr in dst_links for vr in dvr]
@@ -313,12 +314,10 @@ class _Exchange:
             vr, n, buf, gather, srcs = plan
             for src in srcs:
                 if src not in fresh:
-                    svr, sn, sbuf = self.sources[src]
-                    r = self.runners[src]
-                    r._call("fmi2GetReal", r.fmu.fmi2GetReal, r.fmu.component, svr, sn, sbuf)
+                    self.sources[src]()
                     fresh.add(src)
             for i, (src, k) in enumerate(gather):
-                buf[i] = self.sources[src][2][k]
+                buf[i] = self.sources[src].buf[k]
             r = self.runners[name]
             r._call("fmi2SetReal", r.fmu.fmi2SetReal, r.fmu.component, vr, n, buf)
             fresh.discard(name)
