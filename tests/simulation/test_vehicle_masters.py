@@ -44,7 +44,7 @@ def package(tmp_path_factory):
     tmp = tmp_path_factory.mktemp("vehicle_ssp")
     spec = {"kind": "vehicle", "manoeuvre": {"type": "bump", "speed_kmh": 60.0, "cleat_distance_m": 0.6}}
     settings = scenario_settings(spec, tmp)
-    return write_vehicle_package(tmp / "bump_ssp", settings["body"], settings["tire"], DURATION).parent
+    return write_vehicle_package(tmp / "bump_ssp", settings["body"], settings["tire"], DURATION, step_size=DT).parent
 
 
 def _run(package, master, coupling, tmp_path):
@@ -67,6 +67,10 @@ def test_the_package_is_ssp_1_0_with_connections_and_parameter_bindings(package)
     assert 0.28 < body["axle_z0_front"] < 0.32 and body["driver_speed"] == pytest.approx(60 / 3.6)
     assert all(c.parameters["spin_mode"] == "torque" for c in system.components[1:])
     assert (package.with_suffix(".ssp")).is_file()
+    # libcosim's algorithm annotation (tire_fmu/simulation/ssp.py): its fixed step at the communication step, the FMUs
+    # stepped in the master's thread
+    assert (system.step_size, system.worker_threads) == (DT, 0)
+    assert 'type="com.opensimulationplatform"' in text and 'numWorkerThreads="0"' in text
     # a fourth reader: fmpy's SSP module validates the .ssd against the SSP 1.0 XSD (Modelica Association's
     # SystemStructureDescription.xsd, shipped with fmpy) and reads the same structure
     from fmpy.ssp.ssd import read_ssd

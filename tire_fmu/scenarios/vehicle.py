@@ -42,6 +42,10 @@ SCHEMA = sc.scenario("full vehicle: the Vehicle body FMU on four TireRing FMUs (
         "communication_step_s": sc.number("communication step", "s", 1e-3, gt=0.0, le=0.01),
         "master": sc.string("the master that runs the SSP package", "project", choices=MASTERS),
         "coupling": sc.string("coupling scheme of the project master", "jacobi", choices=COUPLINGS),
+        "libcosim_worker_threads": sc.integer(
+            "libcosim's worker threads for the package's fixed-step algorithm (its SSP annotation): 0 steps the FMUs in "
+            "the master's thread, the fastest for FMUs that run Python (tire_fmu/simulation/ssp.py); -1 writes no "
+            "annotation (libcosim's default: hardware_concurrency - 1 threads)", 0, ge=-1, le=64),
     }),
 })
 
@@ -67,7 +71,8 @@ def scenario_settings(spec: Mapping, out_dir: str | Path = ".") -> dict:
     sim = spec["simulation"]
     settings = {"manoeuvre": man["type"], "speed": speed, "speed_kmh": man["speed_kmh"], "tire": tire,
                 "duration": sim["duration_s"], "dt": sim["communication_step_s"], "master": sim["master"],
-                "coupling": sim["coupling"], "man": dict(man), "road_dir": str(out_dir)}
+                "coupling": sim["coupling"], "man": dict(man), "road_dir": str(out_dir),
+                "worker_threads": sim["libcosim_worker_threads"]}
     body_extra, tire_extra = vm.SETUP[man["type"]](man, body, tire, settings)
     settings["body"] = {**body, **body_extra}
     settings["tire"] = {**tire, **tire_extra}
@@ -126,7 +131,9 @@ def run(spec: dict, out_dir, name, backend: str = "fmu") -> dict:
     out.mkdir(parents=True, exist_ok=True)
     settings = scenario_settings(spec, out)
     t0 = time.perf_counter()
-    ssd = write_vehicle_package(out / f"{name}_ssp", settings["body"], settings["tire"], settings["duration"])
+    threads = settings["worker_threads"]
+    ssd = write_vehicle_package(out / f"{name}_ssp", settings["body"], settings["tire"], settings["duration"],
+                                step_size=settings["dt"] if threads >= 0 else None, worker_threads=max(threads, 0))
     package_s = time.perf_counter() - t0
     rec = run_package(ssd.parent, settings["duration"], settings["dt"], [k for k, _c, _u in SIGNALS],
                       master=settings["master"], coupling=settings["coupling"])

@@ -7,6 +7,18 @@ input/output/parameter and an ``ssc:Real``/``ssc:String`` type element) and inli
 (``ssd:ParameterBindings/ssd:ParameterBinding/ssd:ParameterValues/ssv:ParameterSet``, SSP 1.0 Sec. 5.6.4 and
 ssv Sec. 7), the ``ssd:Connections`` between connectors (Sec. 5.3.3), and ``ssd:DefaultExperiment``. A package is a
 folder (or its zip, ``.ssp``) with ``SystemStructure.ssd`` and the FMUs under ``resources/``.
+
+A system with a communication step also carries, in its default experiment, the Open Simulation Platform's
+algorithm annotation (SSP 1.0 Sec. 5.5 ``ssd:Annotations``, type ``com.opensimulationplatform``; OSP's "SSP
+extensions" and libcosim's ``src/cosim/ssp/ssp_parser.cpp``): ``osp:FixedStepAlgorithm`` with ``baseStepSize`` and
+``numWorkerThreads``.  Other tools skip an annotation whose type they do not know (SSP 1.0 Sec. 5.5), so the package
+stays a plain SSP 1.0 system for them.  Why the thread count is written, and why 0 (issue 23): libcosim steps a
+fixed-step execution's FMUs in a pool of ``numWorkerThreads`` threads, by default hardware_concurrency - 1, and its
+pool runs a task in the submitting thread when it has no thread (``src/cosim/utility/thread_pool.hpp``,
+``submit``).  FMUs that run Python take turns on the interpreter's lock anyway, so a pool buys them no parallelism,
+and handing every call between the master's thread and a worker costs more than the call: measured on the
+vehicle, 5 FMUs at 1 ms on 2 cores, a real-time factor of 0.61 with 0 worker threads against 1.0 with one
+(``tire-fmu bench --only vehicle_rtf``).
 """
 
 from __future__ import annotations
@@ -20,12 +32,18 @@ from typing import Any, Mapping, Sequence
 
 NS = {"ssd": "http://ssp-standard.org/SSP1/SystemStructureDescription",
       "ssc": "http://ssp-standard.org/SSP1/SystemStructureCommon",
-      "ssv": "http://ssp-standard.org/SSP1/SystemStructureParameterValues"}
+      "ssv": "http://ssp-standard.org/SSP1/SystemStructureParameterValues",
+      "osp": "http://opensimulationplatform.com/SSP/OSPAnnotations"}
 SSD_NAME = "SystemStructure.ssd"
 FMU_TYPE = "application/x-fmu-sharedlibrary"
 #: the name of every component's inline parameter set: Ecos applies the bindings of the set named in
 #: ``init(parameter_set=...)`` (one name for all components = one initialisation), libcosim applies them all
 PARAMETER_SET = "initial_values"
+#: the ssc:Annotation type of the Open Simulation Platform's algorithm annotation (libcosim reads it)
+OSP_ANNOTATION = "com.opensimulationplatform"
+#: libcosim's worker threads for the package's fixed-step algorithm: none, the FMUs step in the master's thread (module
+#: docstring)
+OSP_WORKER_THREADS = 0
 
 
 class SspError(ValueError):
@@ -46,7 +64,8 @@ class Component:
 @dataclass
 class System:
     """A system structure: components in document order, connections (start element, start connector, end element,
-    end connector), the default experiment (start, stop) [s], the package root."""
+    end connector), the default experiment (start, stop) [s], the package root; the communication step [s] and
+    libcosim's worker threads of the OSP algorithm annotation (module docstring; None: no annotation)."""
 
     name: str
     components: list[Component]
@@ -54,6 +73,8 @@ class System:
     start_time: float = 0.0
     stop_time: float = 1.0
     root: Path = Path(".")
+    step_size: float | None = None
+    worker_threads: int | None = None
 
 
 def _q(prefix: str, tag: str) -> str:
@@ -110,8 +131,10 @@ def write_package(folder: str | Path, system: System, fmus: Mapping[str, str | P
     for a, ac, b, bc in system.connections:
         ET.SubElement(connections, _q("ssd", "Connection"), startElement=a, startConnector=ac, endElement=b,
                       endConnector=bc)
-    ET.SubElement(root, _q("ssd", "DefaultExperiment"), startTime=repr(system.start_time),
-                  stopTime=repr(system.stop_time))
+    experiment = ET.SubElement(root, _q("ssd", "DefaultExperiment"), startTime=repr(system.start_time),
+                               stopTime=repr(system.stop_time))
+    if system.step_size is not None:
+        _algorithm_annotation(experiment, system)
     ET.indent(root)
     ssd = folder / SSD_NAME
     ssd.write_bytes(ET.tostring(root, encoding="UTF-8", xml_declaration=True))
@@ -121,6 +144,35 @@ def write_package(folder: str | Path, system: System, fmus: Mapping[str, str | P
                 if path.is_file():
                     zf.write(path, path.relative_to(folder).as_posix())
     return ssd
+
+
+def _algorithm_annotation(experiment: ET.Element, system: System) -> None:
+    """The OSP fixed-step algorithm annotation of the default experiment (module docstring)."""
+    annotation = ET.SubElement(ET.SubElement(experiment, _q("ssd", "Annotations")), _q("ssc", "Annotation"),
+                               type=OSP_ANNOTATION)
+    threads = OSP_WORKER_THREADS if system.worker_threads is None else system.worker_threads
+    ET.SubElement(ET.SubElement(annotation, _q("osp", "Algorithm")), _q("osp", "FixedStepAlgorithm"),
+                  baseStepSize=repr(float(system.step_size)), numWorkerThreads=str(int(threads)))
+
+
+def _read_algorithm(experiment: ET.Element | None, where: str) -> tuple[float | None, int | None]:
+    """(baseStepSize [s], numWorkerThreads) of the OSP algorithm annotation, or (None, None) without one."""
+    if experiment is None:
+        return None, None
+    for annotation in experiment.findall("ssd:Annotations/ssc:Annotation", NS):
+        if annotation.get("type") != OSP_ANNOTATION:
+            continue
+        algorithm = annotation.find("osp:Algorithm/osp:FixedStepAlgorithm", NS)
+        if algorithm is None:
+            continue
+        try:
+            step = float(algorithm.get("baseStepSize"))
+            threads = algorithm.get("numWorkerThreads")
+            return step, None if threads is None else int(threads)
+        except (TypeError, ValueError):
+            raise SspError(f"{where}: osp:FixedStepAlgorithm needs a number baseStepSize and an integer "
+                           f"numWorkerThreads, not {dict(algorithm.attrib)}") from None
+    return None, None
 
 
 def _parameter_value(param: ET.Element, where: str) -> Any:
@@ -169,7 +221,9 @@ def read_package(path: str | Path) -> System:
     exp = root.find("ssd:DefaultExperiment", NS)
     start = float(exp.get("startTime", 0.0)) if exp is not None else 0.0
     stop = float(exp.get("stopTime", 1.0)) if exp is not None else 1.0
-    return System(sysel.get("name") or root.get("name", ""), comps, connections, start, stop, ssd.parent)
+    step, threads = _read_algorithm(exp, str(ssd))
+    return System(sysel.get("name") or root.get("name", ""), comps, connections, start, stop, ssd.parent, step,
+                  threads)
 
 
 def connector_names(names: Sequence[str], kind: str) -> dict[str, str]:

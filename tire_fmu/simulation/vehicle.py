@@ -107,8 +107,10 @@ def _static_point(runner, tire: Mapping[str, Any], load: float, speed: float, to
 
 
 def vehicle_system(body: Mapping[str, float], tire: Mapping[str, Any], stop_time: float,
-                   name: str = "vehicle") -> System:
-    """The SSP system of the body and four tires (module docstring) with the given parameter bindings."""
+                   name: str = "vehicle", step_size: float | None = None, worker_threads: int = 0) -> System:
+    """The SSP system of the body and four tires (module docstring) with the given parameter bindings; with
+    ``step_size`` [s] its default experiment carries libcosim's fixed-step algorithm at that step with
+    ``worker_threads`` threads (0: the FMUs stepped in the master's thread; :mod:`.ssp`'s module docstring)."""
     from fmu_build.vehicle_model import INPUTS, OUTPUTS
 
     spin = "speed" if body.get("spin_in_body", 0.0) > 0.5 else "torque"
@@ -126,11 +128,12 @@ def vehicle_system(body: Mapping[str, float], tire: Mapping[str, Any], stop_time
         connections += [("body", f"{b_out}_{w}", f"tire_{w}", t_in)]
         if t_out != "My":
             connections += [(f"tire_{w}", t_out, "body", f"{b_in}_{w}")]
-    return System(name, comps, connections, 0.0, float(stop_time))
+    return System(name, comps, connections, 0.0, float(stop_time), step_size=step_size, worker_threads=worker_threads)
 
 
 def write_vehicle_package(folder: str | Path, body: Mapping[str, float], tire: Mapping[str, Any], stop_time: float,
-                          tire_fmu: str | Path | None = None, body_fmu: str | Path | None = None) -> Path:
+                          tire_fmu: str | Path | None = None, body_fmu: str | Path | None = None,
+                          step_size: float | None = None, worker_threads: int = 0) -> Path:
     """Write the SSP package (folder + ``.ssp``) of the vehicle with its static start; returns the ``.ssd`` path.
 
     Args:
@@ -139,6 +142,8 @@ def write_vehicle_package(folder: str | Path, body: Mapping[str, float], tire: M
         tire: TireRing parameters (``parameter_set``, ``road_profile``, ...) of all four tires.
         stop_time: the default experiment's stop time [s].
         tire_fmu, body_fmu: FMU paths (default: the cached builds of the current sources).
+        step_size: the communication step [s] of the default experiment's fixed-step algorithm (libcosim's
+            annotation, :func:`vehicle_system`) and its worker threads; None: none written.
     """
     from .fmu_cache import ensure_fmu
 
@@ -153,7 +158,8 @@ def write_vehicle_package(folder: str | Path, body: Mapping[str, float], tire: M
             src = Path(road[len(kind):].split(",")[0])   # it relative to the master's working folder otherwise)
             files[src.name] = src
             tire["road_profile"] = road.replace(str(src), str((Path(folder) / "resources" / src.name).resolve()))
-    system = vehicle_system(full_body, tire, stop_time, name=Path(folder).name)
+    system = vehicle_system(full_body, tire, stop_time, name=Path(folder).name, step_size=step_size,
+                            worker_threads=worker_threads)
     return write_package(folder, system, files)
 
 
@@ -435,9 +441,15 @@ def _run_libcosim(package, duration: float, dt: float, record: Sequence[str]) ->
     from libcosimpy.CosimObserver import CosimObserver
 
     log_output_level(CosimLogLevel.WARNING)
-    ssd_dir = str(read_package(package).root)
+    system = read_package(package)
+    ssd_dir = str(system.root)
     vrs = _vr_table(package)
-    ex = CosimExecution.from_ssp_file(ssd_dir, step_size=int(round(dt * 1e9)))
+    if system.step_size is not None and abs(system.step_size - dt) <= 1e-12 * dt:
+        # the package's own algorithm (its annotation: libcosim's fixed step, the FMUs in this thread, .ssp)
+        ex = CosimExecution.from_ssp_file(ssd_dir)
+    else:
+        # libcosim's default fixed-step algorithm at dt (its worker threads: hardware_concurrency - 1)
+        ex = CosimExecution.from_ssp_file(ssd_dir, step_size=int(round(dt * 1e9)))
     n = int(round(duration / dt))
     obs = CosimObserver.create_time_series(buffer_size=n + 10)
     ex.add_observer(obs)

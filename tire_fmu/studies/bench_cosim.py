@@ -61,13 +61,25 @@ else:
     from libcosimpy.CosimSlave import CosimLocalSlave
     log_output_level(CosimLogLevel.WARNING)
     vr = {v.name: v.valueReference for v in read_model_description(fmu).modelVariables}
-    ex = CosimExecution.from_step_size(step_size=1_000_000)
+    if master == "libcosim_ssp":
+        # the tires in an SSP package whose algorithm annotation steps them in libcosim's own thread
+        import shutil, tempfile
+        from tire_fmu.simulation.ssp import Component, System, write_package
+        tmp = tempfile.mkdtemp(prefix="tire_bench_ssp_")
+        comps = [Component(name, "resources/TireRing.fmu", {"road_profile": road, "axle_z": axle_z, "speed": speed},
+                           {"road_profile": "parameter", "axle_z": "input", "speed": "input"}) for name in names]
+        ssd = write_package(tmp + "/pkg", System("tires", comps, [], 0.0, 1e3, step_size=1e-3, worker_threads=0),
+                            {"TireRing.fmu": fmu}, zip_it=False)
+        ex = CosimExecution.from_ssp_file(str(ssd.parent))
+    else:
+        ex = CosimExecution.from_step_size(step_size=1_000_000)
     ex.add_observer(CosimObserver.create_last_value())
-    for name in names:
-        s = ex.add_local_slave(CosimLocalSlave(fmu_path=fmu, instance_name=name))
-        ex.string_initial_value(s, vr["road_profile"], road)
-        ex.real_initial_value(s, vr["axle_z"], axle_z)
-        ex.real_initial_value(s, vr["speed"], speed)
+    if master == "libcosim":
+        for name in names:
+            s = ex.add_local_slave(CosimLocalSlave(fmu_path=fmu, instance_name=name))
+            ex.string_initial_value(s, vr["road_profile"], road)
+            ex.real_initial_value(s, vr["axle_z"], axle_z)
+            ex.real_initial_value(s, vr["speed"], speed)
     ex.step(50)
     c0, t0 = time.process_time(), time.perf_counter()
     ex.step(n)
@@ -106,34 +118,37 @@ def run_master(master: str, fmu, n: int, tires: int, axle_z: float, road: str = 
 
 
 def master_figures(args=None) -> list[Figure]:
-    """One tire's step in libcosim over ecospy (median of interleaved fresh-process pairs)."""
+    """One tire's step in libcosim over ecospy (median of interleaved fresh-process pairs): libcosim in an SSP package
+    whose algorithm steps the FMU in libcosim's own thread (what the project ships, :mod:`tire_fmu.simulation.ssp`)
+    and, for reference, libcosim's default algorithm (its API; worker threads)."""
     from ..simulation.fmu_cache import ensure_fmu
 
     fmu, z = ensure_fmu(), axle_height()
     quick = getattr(args, "quick", False)
     n, repeat = (500, 2) if quick else (2000, 4)
-    runs = {"ecospy": [], "libcosim": []}
-    pinned = {"ecospy": [], "libcosim": []}
-    for _ in range(repeat):                                      # interleaved: both see the same load
+    runs = {"ecospy": [], "libcosim_ssp": [], "libcosim": []}
+    for _ in range(repeat):                                      # interleaved: all see the same load
         for master in runs:
             runs[master].append(run_master(master, fmu, n, 1, z))
-        for master in pinned:
-            pinned[master].append(run_master(master, fmu, n, 1, z, cpu=0))
     med = {m: {k: statistics.median(r[k] for r in rs) for k in ("wall_us", "cpu_us")} for m, rs in runs.items()}
-    ratio = {k: statistics.median(c[k] / e[k] for c, e in zip(runs["libcosim"], runs["ecospy"]))
-             for k in ("wall_us", "cpu_us")}
+    ratio = {(m, k): statistics.median(c[k] / e[k] for c, e in zip(runs[m], runs["ecospy"]))
+             for m in ("libcosim_ssp", "libcosim") for k in ("wall_us", "cpu_us")}
     sec = (f"one TireRing step, rough road (4 mm RMS) at 60 km/h, 4000 N, 1 ms: libcosim (last-value observer) vs "
-           f"ecospy, fresh processes, median of {repeat} interleaved pairs of {n} steps "
+           f"ecospy, fresh processes, median of {repeat} interleaved runs of {n} steps "
            f"(1-min load average {os.getloadavg()[0]:.1f})")
+    threads = max((os.cpu_count() or 1) - 1, 0)
     return [Figure("ecospy: wall time per step", med["ecospy"]["wall_us"], "us", section=sec),
-            Figure("ecospy: CPU time per step (all threads)", med["ecospy"]["cpu_us"], "us", section=sec),
-            Figure("libcosim: wall time per step", med["libcosim"]["wall_us"], "us", section=sec),
-            Figure("libcosim: CPU time per step (all threads)", med["libcosim"]["cpu_us"], "us", section=sec),
-            Figure("libcosim / ecospy, wall time", ratio["wall_us"], "x", section=sec),
-            Figure("libcosim / ecospy, CPU time (the cost of a step)", ratio["cpu_us"], "x", 1.3, section=sec),
-            Figure("libcosim / ecospy, CPU time, both pinned to one processor (libcosim's worker on the FMU's core)",
-                   statistics.median(c["cpu_us"] / e["cpu_us"] for c, e in zip(pinned["libcosim"],
-                                                                              pinned["ecospy"])), "x",
+            Figure("libcosim, the package's algorithm (0 worker threads): wall time per step",
+                   med["libcosim_ssp"]["wall_us"], "us", section=sec),
+            Figure(f"libcosim, its default algorithm ({threads} worker threads): wall time per step",
+                   med["libcosim"]["wall_us"], "us", section=sec),
+            Figure("libcosim (0 worker threads) / ecospy, wall time", ratio[("libcosim_ssp", "wall_us")], "x", 1.3,
+                   section=sec),
+            Figure("libcosim (0 worker threads) / ecospy, CPU time", ratio[("libcosim_ssp", "cpu_us")], "x",
+                   section=sec),
+            Figure(f"libcosim ({threads} worker threads) / ecospy, wall time", ratio[("libcosim", "wall_us")], "x",
+                   section=sec),
+            Figure(f"libcosim ({threads} worker threads) / ecospy, CPU time", ratio[("libcosim", "cpu_us")], "x",
                    section=sec)]
 
 
@@ -263,11 +278,13 @@ def c_host_thread_figures(args=None) -> list[Figure]:
 VEHICLE_SCENARIO = "vehicle_rough_road"
 
 
-def run_vehicle(master: str, duration: float, n_nodes: int | None = None, cpu: int | None = None) -> dict:
+def run_vehicle(master: str, duration: float, n_nodes: int | None = None, cpu: int | None = None,
+                worker_threads: int | None = None) -> dict:
     """One run of :data:`VEHICLE_SCENARIO` (body + four tires, 1 ms) in ``master`` ("project", "libcosim" or
     "ecospy") for ``duration`` [s], in a fresh process (``tire-fmu run``) pinned to processor ``cpu`` if given, the
-    tires on ``n_nodes`` ring nodes (None: the file's); its JSON summary (``real_time_factor``: stepping wall time /
-    simulated time)."""
+    tires on ``n_nodes`` ring nodes (None: the file's), libcosim's worker threads ``worker_threads`` (the scenario's
+    ``libcosim_worker_threads``; None: the file's, 0; -1: libcosim's default algorithm); its JSON summary
+    (``real_time_factor``: stepping wall time / simulated time)."""
     import tempfile
 
     try:
@@ -281,6 +298,8 @@ def run_vehicle(master: str, duration: float, n_nodes: int | None = None, cpu: i
     spec["simulation"].update(duration_s=duration, master=master)
     if n_nodes is not None:
         spec.setdefault("tire", {})["n_nodes"] = n_nodes
+    if worker_threads is not None:
+        spec["simulation"]["libcosim_worker_threads"] = worker_threads
     with tempfile.TemporaryDirectory(prefix="tire_vehicle_rtf_") as tmp:
         path = os.path.join(tmp, "vehicle.toml")
         with open(path, "w") as f:
@@ -302,28 +321,33 @@ def _toml(spec: dict) -> str:
 
 def rtf_figures(args=None) -> list[Figure]:
     """Real-time factor of the full vehicle (body + four tires) on the rough road at 1 ms, in libcosim and in the
-    project's master (the goal's two) and in ecospy, each run in a fresh process, the masters interleaved; the tires on the scenario's 180 nodes
-    and, for reference, on the thesis's 360; the one-tire flat-road step through fmpy as the machine's control."""
+    project's master (the goal's two) and in ecospy, each run in a fresh process, the masters interleaved; the tires on
+    the scenario's 180 nodes and, for reference, on the thesis's 360; libcosim with the package's algorithm (the FMUs in
+    its own thread, :mod:`tire_fmu.simulation.ssp`) and, for reference, with its default (worker threads); the
+    one-tire flat-road step through fmpy as the machine's control."""
     quick = getattr(args, "quick", False)
     duration, repeat = (1.0, 1) if quick else (3.0, 3)
-    runs: dict[tuple, list[float]] = {}
+    # (master, n_nodes, cpu, libcosim worker threads)
+    configs = {"libcosim": ("libcosim", None, None, None), "project": ("project", None, None, None),
+               "ecospy": ("ecospy", None, None, None), "libcosim_pool": ("libcosim", None, None, -1),
+               "libcosim_360": ("libcosim", 360, None, None)}
+    runs: dict[str, list[float]] = {}
     for _ in range(repeat):
-        for key in (("libcosim", None, None), ("libcosim", None, 0), ("project", None, None), ("ecospy", None, None),
-                    ("libcosim", 360, None)):
-            runs.setdefault(key, []).append(run_vehicle(*key[:1], duration, *key[1:])["real_time_factor"])
+        for key, (master, n_nodes, cpu, threads) in configs.items():
+            runs.setdefault(key, []).append(run_vehicle(master, duration, n_nodes, cpu, threads)["real_time_factor"])
     control = trivial_ratio_control(args)
     med = {k: statistics.median(v) for k, v in runs.items()}
     sec = (f"full vehicle (body + 4 tires), {VEHICLE_SCENARIO} (4 mm random road, 60 km/h), 1 ms, {duration:g} s, "
            f"fresh processes, median of {repeat} interleaved runs ({os.cpu_count()} cores; 1-min load average "
-           f"{os.getloadavg()[0]:.1f}); libcosim runs its FMUs in hardware_concurrency - 1 worker threads, 1 here")
-    return [Figure("libcosim, tires on 180 nodes: real-time factor", med[("libcosim", None, None)], "-", 0.5,
+           f"{os.getloadavg()[0]:.1f}); libcosim with the package's algorithm: 0 worker threads, the FMUs in its "
+           f"own thread")
+    return [Figure("libcosim, tires on 180 nodes: real-time factor", med["libcosim"], "-", 0.5, section=sec),
+            Figure("project master, tires on 180 nodes: real-time factor", med["project"], "-", 0.5, section=sec),
+            Figure("ecospy, tires on 180 nodes: real-time factor", med["ecospy"], "-", section=sec),
+            Figure("libcosim with its default algorithm (hardware_concurrency - 1 = "
+                   f"{max((os.cpu_count() or 1) - 1, 0)} worker threads): real-time factor", med["libcosim_pool"], "-",
                    section=sec),
-            Figure("libcosim pinned to one processor (its worker keeps the FMUs' caches warm): real-time factor",
-                   med[("libcosim", None, 0)], "-", 0.5, section=sec),
-            Figure("project master, tires on 180 nodes: real-time factor", med[("project", None, None)], "-", 0.5,
-                   section=sec),
-            Figure("ecospy, tires on 180 nodes: real-time factor", med[("ecospy", None, None)], "-", section=sec),
-            Figure("libcosim, tires on the thesis's 360 nodes: real-time factor", med[("libcosim", 360, None)], "-",
+            Figure("libcosim, tires on the thesis's 360 nodes: real-time factor", med["libcosim_360"], "-",
                    section=sec),
             Figure("control: one TireRing flat-road step through fmpy (about 25 us on a quiet machine)", control,
                    "us", section=sec)]
