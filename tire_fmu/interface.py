@@ -261,6 +261,13 @@ CONFIG: dict[str, Variable] = {v.name: v for v in (
              f"Who integrates the rim spin, one of {', '.join(SPIN_MODES)}: 'torque' (the FMU, with the rim inertia "
              "I_ay driven by drive_torque) or 'speed' (the master's driveline, which has the wheel inertia: the "
              "spin_speed input prescribes the rim spin and spin_torque is the tire's reaction torque)", SPIN_MODES),
+    # real-time use (issue 23), appended
+    _real("table_prefill", "parameter", "m", 0.0, 0.0, 0.1,
+          "Half-width [m] of the loaded-radius band, about the static loaded radius, in which the flat-road contact "
+          "table (the integrator's vertical tangent stiffness on every road, the flat road's contact) is solved at "
+          "initialisation instead of point by point on first use during the steps: 0 (default) fills it lazily; a "
+          "real-time run sets the band the ride will reach (e.g. 0.015 on a rough road). Results are the same bit "
+          "for bit"),
 )}
 
 #: Variables of any kind added after the out-of-plane block, in the order they were introduced: in all_variables
@@ -270,7 +277,8 @@ APPENDED = ("spin_mode",                                               # issue 2
             "contact_point_x", "contact_point_y", "contact_point_z",   # issue 22, the contact point
             *APPENDED_PARAMETERS,                                      # issue 24's tire parameters (parameters.sets:
                                                                        # damping, pressure, imbalance, friction law)
-            "heading")                                                 # issue 22, the wheel's heading in the world
+            "heading",                                                 # issue 22, the wheel's heading in the world
+            "table_prefill")                                           # issue 23, the table solved at initialisation
 
 #: The configuration entries that configure the model itself (all of CONFIG but the parameter-set choice).
 MODEL_CONFIG_NAMES = tuple(name for name in CONFIG if name != "parameter_set")

@@ -75,16 +75,23 @@ def test_model_description_content(tire_fmu_path):
 
 def test_model_description_carries_the_heading_input_appended_last(tire_fmu_path):
     """Issue 22's heading: an input in rad, start 0, range [-1e4, 1e4] rad (a vehicle may turn many times), its
-    description with the frame and sign; the last variable (appended: no value reference before it moved)."""
+    description with the frame and sign; appended (no value reference before it moved), followed only by issue 23's
+    table_prefill parameter (m, start 0, [0, 0.1])."""
     root = etree.fromstring(read_model_description_bytes(tire_fmu_path))
     variables = root.findall("ModelVariables/ScalarVariable")
-    var = variables[-1]
+    last = variables[-1]
+    assert (last.get("name"), last.get("causality"), last.get("variability")) == ("table_prefill", "parameter", "fixed")
+    real = last.find("Real")
+    assert (real.get("unit"), float(real.get("start")), float(real.get("min")), float(real.get("max"))) == \
+        ("m", 0.0, 0.0, 0.1)
+    assert int(last.get("valueReference")) == max(int(v.get("valueReference")) for v in variables)
+    var = variables[-2]
     assert var.get("name") == "heading" and var.get("causality") == "input"
     real = var.find("Real")
     assert (real.get("unit"), float(real.get("start")), float(real.get("min")), float(real.get("max"))) == \
         ("rad", 0.0, -1e4, 1e4)
     assert "world +x about world +z" in var.get("description") and "counter-clockwise positive" in var.get("description")
-    assert int(var.get("valueReference")) == max(int(v.get("valueReference")) for v in variables)
+    assert int(var.get("valueReference")) == int(last.get("valueReference")) - 1
 
 
 def test_model_description_lists_every_built_in_parameter_set(tire_fmu_path):

@@ -36,6 +36,9 @@ class ModelConfig:
         gravity: gravity acting on the belt mass [m/s^2] (default 0: the vehicle's unsprung mass owns it).
         spin_mode: "torque" (the model integrates the rim spin with I_ay from drive_torque) or "speed" (the rim
             spin is prescribed by :meth:`~tire_fmu.models.coupled.CoupledTireModel.set_spin_speed`; issue 22).
+        table_prefill: half-width [m] of the loaded-radius band about the static loaded radius whose flat-road table
+            points are solved at :meth:`~tire_fmu.models.coupled.CoupledTireModel.initialise` (0: all lazily, on first
+            use; the table's content, and every result, does not depend on when a point was solved).
         max_penetration: largest allowed compression of the tire (free radius minus loaded radius) [m]
             before a step is rejected as a deep penetration.
     """
@@ -51,6 +54,7 @@ class ModelConfig:
     gravity: float = GRAVITY_DEFAULT
     max_penetration: float = 0.08
     spin_mode: str = "torque"
+    table_prefill: float = 0.0
 
     @classmethod
     def from_mapping(cls, values: Mapping[str, Any]) -> "ModelConfig":
@@ -64,7 +68,7 @@ class ModelConfig:
     def validate(self) -> None:
         """Raise ValueError naming the setting and its value if any value is invalid."""
         for name in ("internal_step", "road_height_mode", "preview_distance", "contact_mode", "drum_radius",
-                     "spin_mode"):
+                     "spin_mode", "table_prefill"):
             message = CONFIG[name].check(getattr(self, name))
             if message:
                 raise ValueError(message)

@@ -527,6 +527,8 @@ class CoupledTireModel:
         # static equilibrium: k_bz dz + c_bz w dx = Fz_c(z_a + dz) - m_b g, -k_bx dx + c_bx w dz + F_x = 0
         dz_min = p.R + p.h0 - self.config.max_penetration + lift - z_a + 1e-6
         y, c = self._static_state(contact_at, V, v["drive_torque"], drive_torque, dz_min)
+        if self.config.table_prefill > 0.0:
+            self._prefill_table(z_a + y[1] - lift, V)
         st = self._st
         st[:] = 0.0
         st[rs.T] = st[rs.T_PREV] = st[rs.IN_TIME] = st[rs.OUT_T] = t        # the grid starts at t, s = s0, psi = 0
@@ -542,6 +544,14 @@ class CoupledTireModel:
         if self.turned:
             self._world_outputs(v["axle_x"], False)
         return self._step_outputs()
+
+    def _prefill_table(self, R_l: float, speed: float) -> None:
+        """Solve the flat-road table of ``speed`` [m/s] on the band R_l +- ``config.table_prefill`` [m] about the static
+        loaded radius R_l [m] (:meth:`~tire_fmu.models.tables.FlatTable.fill_range`; the grid index of a loaded
+        radius is floor(R_l / spacing), :func:`~tire_fmu.physics.ring_step.table_lookup`)."""
+        table = self.road_contact.route_for(speed).table
+        half = self.config.table_prefill
+        table.fill_range(math.floor((R_l - half) / table.h), math.floor((R_l + half) / table.h) + 1)
 
     def _route_contact(self, dx: float, R_belt: float, lift: float, speed: float) -> ContactForces:
         """``RoadContact.contact(0, dx, R_belt, lift, speed, 0)`` by the compiled step's route (bit for bit the same

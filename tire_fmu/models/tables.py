@@ -59,6 +59,7 @@ class FlatTable:
         self.h = spacing
         self.points: dict[int, tuple[float, float, float, float, int]] = {}
         self.anchors: dict[int, object] = {}
+        self._shapes: dict[int, np.ndarray] = {}    # fill_range's points, published together
         #: the published points (see the module docstring): row 0 (index of row 1, spacing), then one row per
         #: grid index (Fz, Fxn, My, length, n, 1 if solved, then the solve's node shape: :meth:`_node_shape`)
         self.tab = np.zeros((1, N_TAB))
@@ -81,8 +82,10 @@ class FlatTable:
                 p = self._solve_point(i)
         return p
 
-    def _solve_point(self, i: int):
-        """Solve grid point i (under the table's lock: the solver's state is not shared between threads)."""
+    def _solve_point(self, i: int, publish: bool = True):
+        """Solve grid point i (under the table's lock: the solver's state is not shared between threads); published
+        at once, or with ``publish`` False kept in :attr:`points` and :attr:`_shapes` for :meth:`fill_range`'s one
+        publication."""
         p = self.points.get(i)
         if p is None:
             # A table point must not depend on the history of solves (bit-identical results for the same
@@ -98,7 +101,11 @@ class FlatTable:
             self.solver.set_warm_state(warm)
             r = self.solver.solve(i * self.h, self.road_fn)
             p = (r.Fz, r.Fx_nominal, r.My, r.contact_length, r.n_contact)
-            self._publish(i, p, self._node_shape(r, i * self.h))
+            shape = self._node_shape(r, i * self.h)
+            if publish:
+                self._publish(i, p, shape)
+            else:
+                self._shapes[i] = shape
             self.points[i] = p
         return p
 
@@ -140,6 +147,28 @@ class FlatTable:
         row[:TAB_SHAPE] = (*p, 1.0)
         row[TAB_SHAPE:] = shape
         self.tab = new              # one reference assignment: readers see the old array or the new one
+
+    def fill_range(self, lo: int, hi: int) -> None:
+        """Solve the grid points lo..hi (inclusive) not in the table yet and publish them in one new array (issue 23:
+        a real-time run solves the band its ride reaches at initialisation, not one point per step).  The points are
+        those :meth:`fill` would solve one by one (each from its fixed anchor), so results do not change."""
+        with self._lock:
+            self._shapes = {}
+            for i in range(lo, hi + 1):
+                self._solve_point(i, publish=False)
+            shapes, self._shapes = self._shapes, {}
+            if not shapes:
+                return
+            # the table grown to the band by publishing its two end points, then one copy with the others written in
+            for end in {min(shapes), max(shapes)}:
+                self._publish(end, self.points[end], shapes.pop(end))
+            tab = self.tab.copy()
+            first = int(tab[0, 0])
+            for i, shape in shapes.items():
+                row = tab[i - first + 1]
+                row[:TAB_SHAPE] = (*self.points[i], 1.0)
+                row[TAB_SHAPE:] = shape
+            self.tab = tab          # published as _publish does: one reference assignment
 
     def fill(self, i: int) -> None:
         """Solve grid point i if it is not in the table yet (what :func:`table_lookup` reported missing)."""
