@@ -18,9 +18,16 @@ from __future__ import annotations
 from typing import Any
 
 from fmu_build.fmu_state import SlaveStateCalls
-from tire_fmu.interface import ERROR, LOG_CATEGORY_OF_STATUS, OK, WARNING, Variable, all_variables
+import os
+
+from tire_fmu.interface import (ERROR, LOG_CATEGORY_OF_STATUS, MAX_STEP, MIN_STEP, OK, TIME_TOLERANCE, WARNING,
+                                Variable, all_variables)
+from tire_fmu.models.fast_step import FAST_INPUTS, IO_CODE, IO_H, IO_IN, IO_T
 from tire_fmu.models.instance import TireInstance
 from tire_fmu.parameters import DEFAULT_SET, load_parameter_set
+
+#: the one-call step in the native layer (issue 23); TIRE_FMU_FAST_STEP=0 runs every step in Python (A/B, tests)
+_FAST_ENABLED = os.environ.get("TIRE_FMU_FAST_STEP", "1") != "0"
 
 #: The FMI type of each interface type (the native layer's setter/getter names).
 _FMI_TYPE = {"Real": "Real", "Integer": "Integer", "String": "String"}
@@ -78,6 +85,8 @@ class TireSlave(SlaveStateCalls):
         #: (:meth:`do_step_cached`) and serves fmi2GetReal from them without calling Python (issue 23)
         self.cached_real_refs = tuple(self._get_real)
         self._cached_names = tuple(self._get_real.values())
+        self._fast = None                                   # the FastStep of the native layer's plan (_fast_plan)
+        self._fast_pairs = None
 
     # ---- messages ---------------------------------------------------------------------------------------------
     def _log(self, status: int, message: str) -> None:
@@ -186,11 +195,48 @@ class TireSlave(SlaveStateCalls):
     def do_step(self, current_time: float, step_size: float, no_set_prior: bool) -> int:
         return self.instance.do_step(current_time, step_size)
 
-    def do_step_cached(self, current_time: float, step_size: float, no_set_prior: bool) -> tuple[int, list]:
+    def do_step_cached(self, current_time: float, step_size: float, no_set_prior: bool) -> tuple[int, list, Any]:
         """:meth:`do_step`, and after a successful step the values of :attr:`cached_real_refs` (what
-        :meth:`get_real` of them would return until the next call into the slave): ``(status, values)``."""
-        status = self.instance.do_step(current_time, step_size)
-        return status, (self.instance.values_of(self._cached_names) if status <= WARNING else ())
+        :meth:`get_real` of them would return until the next call into the slave) and the one-call step's plan
+        (:meth:`_fast_plan`): ``(status, values, plan)``.  A one-call step that the native layer ran and that failed
+        after its in-plane step is reported here instead of a step."""
+        fast = self._fast
+        if fast is not None and fast.io[IO_CODE] != 0.0:
+            code, fast.io[IO_CODE] = int(fast.io[IO_CODE]), 0.0
+            status = self.instance.fast_failed(current_time, step_size, code)
+        else:
+            status = self.instance.do_step(current_time, step_size)
+        if status > WARNING:
+            self._fast = None
+            return status, (), None
+        return status, self.instance.values_of(self._cached_names), self._fast_plan()
+
+    # ---- the one-call step (tire_fmu/models/fast_step.py), run by the native layer without Python -------------------
+    def _fast_plan(self):
+        """``(entry, table, io, outputs, input refs, output pairs, step limits, io indices)`` of the one-call step for
+        the native layer, or None (none for this configuration, or $TIRE_FMU_FAST_STEP = 0): the C function's and the
+        table's addresses, the io vector's and the model's output vector's; the value reference of each of FAST_INPUTS
+        (written to io[IO_IN + k] by fmi2SetReal), (value reference, output-vector index) of each output the native
+        layer copies after a step; (MIN_STEP, MAX_STEP, TIME_TOLERANCE) of the step checks; the io vector's indices of
+        t, h and the first input.  The slave keeps the plan's arrays alive until the next Python step replaces it."""
+        self._fast = fast = self.instance.fast_step() if _FAST_ENABLED else None
+        if fast is None:
+            return None
+        if self._fast_pairs is None:
+            vr_of = {name: vr for vr, name in self._get_real.items()}
+            index = self.instance.output_index
+            self._fast_pairs = (tuple(vr_of[n] for n in FAST_INPUTS),
+                                tuple((vr_of[n], k) for n, k in index.items() if n in vr_of))
+        inputs, outputs = self._fast_pairs
+        return (fast.entry, int(fast.table.ctypes.data), int(fast.io.ctypes.data),
+                int(self.instance.model.output_vector.ctypes.data), inputs, outputs,
+                (MIN_STEP, MAX_STEP, TIME_TOLERANCE), (IO_T, IO_H, IO_IN))
+
+    def fast_sync(self, time: float, inputs) -> int:
+        """The native layer's one-call steps since the last Python call: their inputs and end time (:meth:`TireInstance.
+        fast_sync`)."""
+        self.instance.fast_sync(time, inputs)
+        return OK
 
     def terminate(self) -> int:
         self.instance.terminate()
@@ -198,6 +244,7 @@ class TireSlave(SlaveStateCalls):
 
     def reset(self) -> int:
         self.instance.reset()
+        self._fast = None
         return OK
 
 

@@ -157,6 +157,22 @@ def warm(resources: str) -> dict:
             "annotations_left_out": blank}
 
 
+def _fast_steps(slave, t: float, dt: float, check, name: str) -> None:
+    """Three steps by the one-call step (tire_fmu/models/fast_step.py) through its C entry, as the native layer runs
+    them, and the Python step that learns of them: the entry compiled (one signature, int64(int64): one scenario)."""
+    fast = slave._fast
+    for _ in range(3):
+        fast(t, dt)
+        t += dt
+    slave.fast_sync(t, fast.io[fast_step_module(slave).IO_IN:fast_step_module(slave).IO_IN + 12])
+    check(slave.do_step_cached(t, dt, True)[0], f"{name}: the step after one-call steps")
+
+
+def fast_step_module(slave):
+    """The FMU package's models.fast_step (the renamed package's own)."""
+    return sys.modules[type(slave._fast).__module__]
+
+
 def _drive(slave, vr: dict, check, grid: str) -> None:
     """Run every scenario of :data:`SCENARIOS` on one slave (``{grid}`` in a string: the grid CSV's path)."""
     for name, strings, reals, start, steps, dt, inputs in SCENARIOS:
@@ -174,7 +190,11 @@ def _drive(slave, vr: dict, check, grid: str) -> None:
             if inputs is not None:
                 u = inputs(k)
                 check(slave.set_real(tuple(vr[n] for n in u), list(u.values())), f"{name}: inputs")
-            check(slave.do_step(t, dt, True), f"{name}: step {k}")
+            # the native layer's call: the step, and the plan of the one-call step (which compiles its C entry)
+            status, _values, plan = slave.do_step_cached(t, dt, True)
+            check(status, f"{name}: step {k}")
+            if plan is not None and k == steps - 1 and name == "random road":
+                _fast_steps(slave, t + dt, dt, check, name)
             t += dt
         if name == "flat":          # the FMU state round trip of a master (fmi2GetFMUstate / fmi2SetFMUstate)
             status, snapshot = slave.get_fmu_state(2, t)

@@ -77,6 +77,7 @@ typedef int PyGILState_STATE;
     X(PyObject *, PyLong_FromLong, (long))                                               \
     X(PyObject *, PyLong_FromUnsignedLong, (unsigned long))                              \
     X(long, PyLong_AsLong, (PyObject *))                                                 \
+    X(long long, PyLong_AsLongLong, (PyObject *))                                        \
     X(PyObject *, PyFloat_FromDouble, (double))                                          \
     X(double, PyFloat_AsDouble, (PyObject *))                                            \
     X(PyObject *, PyBool_FromLong, (long))                                               \
@@ -236,6 +237,23 @@ typedef struct {
     double *cache;
     size_t n_cache;
     int cache_valid;
+    /* The one-call step (issue 23, tire_fmu/models/fast_step.py): a C function of the slave's compiled model that
+     * runs a whole step without Python or the GIL.  Its plan comes with each Python step (do_step_cached's third
+     * value) and holds while no other call goes into Python: then fmi2SetReal of its inputs writes them to its io
+     * vector (and the cache), fmi2DoStep calls it and copies its outputs to the cache, and the next call into Python
+     * first tells the slave what it missed (fast_sync: the inputs, the time). */
+    struct {
+        long long (*entry)(long long); /* int64 f(int64 table): 0 done, else the Python step goes on or reports */
+        long long table;
+        double *io, *out;              /* the io vector, the model's output vector (the slave's arrays) */
+        int *io_of_vr;                 /* value reference (< n_slots) -> index into io, -1: not an input of it */
+        int n_in, *in_vr;              /* its inputs' value references, io[io_in + k] */
+        int n_out, *out_slot, *out_k;  /* cache[out_slot[k]] = out[out_k[k]] after a step */
+        double min_step, max_step, time_tol;
+        int io_t, io_h, io_in;
+        int ok;                        /* the plan holds (no call into Python since the step that gave it) */
+        int stale;                     /* inputs set or steps done by it since the last call into Python */
+    } fast;
     PyObject *strings;                       /* keeps the strings of the last fmi2GetString alive */
     char last_error[1024];                   /* the last fmi2Error message before the error state, for refusals */
     int refusals;                            /* fmi2DoStep calls refused in the error state since it was entered */
@@ -494,9 +512,27 @@ static fmi2Status to_status(PyObject *o) {
     return (s >= 0 && s <= 4) ? (fmi2Status)s : fmi2Error;
 }
 
+static PyObject *tuple_of(int n, ...);
+
+/* The slave learns what the one-call steps and the inputs they took changed since the last call into Python (GIL
+ * held): fast_sync(time of the last step's end, (input values)). */
+static void fast_sync(Instance *in) {
+    in->fast.stale = 0;
+    PyObject *values = py.PyTuple_New(in->fast.n_in);
+    for (int k = 0; values && k < in->fast.n_in; k++)
+        py.PyTuple_SetItem(values, k, py.PyFloat_FromDouble(in->fast.io[in->fast.io_in + k]));
+    PyObject *m = py.PyObject_GetAttrString(in->slave, "fast_sync");
+    PyObject *args = tuple_of(2, py.PyFloat_FromDouble(in->last_successful_time), values);
+    PyObject *r = m && args ? py.PyObject_CallObject(m, args) : NULL;
+    if (!r) py.PyErr_Clear();
+    decref(r); decref(args); decref(m);
+}
+
 /* Call `method` (a bound method, borrowed; or a name) with a new-reference argument tuple (may be NULL). */
 static PyObject *call(Instance *in, PyObject *method, const char *name, PyObject *args) {
+    if (in->fast.stale) fast_sync(in);
     in->cache_valid = 0; /* any call into the slave may change its values */
+    in->fast.ok = 0;     /* ... and the arrays of the one-call step (a new plan comes with the next Python step) */
     PyObject *m = method;
     if (!m) m = py.PyObject_GetAttrString(in->slave, name);
     PyObject *r = m ? py.PyObject_CallObject(m, args) : NULL;
@@ -602,6 +638,96 @@ static int get_cached(Instance *in, const fmi2ValueReference vr[], size_t nvr, f
     return 1;
 }
 
+/* ---- the one-call step (Instance.fast) ------------------------------------------------------------------------ */
+static long long seq_ll(PyObject *seq, Py_ssize_t i) {
+    PyObject *o = py.PySequence_GetItem(seq, i);
+    long long v = o ? py.PyLong_AsLongLong(o) : -1;
+    decref(o);
+    return v;
+}
+
+static double seq_d(PyObject *seq, Py_ssize_t i) {
+    PyObject *o = py.PySequence_GetItem(seq, i);
+    double v = o ? py.PyFloat_AsDouble(o) : NAN;
+    decref(o);
+    return v;
+}
+
+/* Take the plan of a Python step (GIL held): (entry, table, io, out, input refs, (ref, out index) pairs, (min step,
+ * max step, time tolerance), (io_t, io_h, io_in)), or None; the one-call step stays off if it is not that. */
+static void take_plan(Instance *in, PyObject *plan) {
+    in->fast.ok = 0;
+    if (!plan || !in->slot || py.PySequence_Size(plan) != 8) { py.PyErr_Clear(); return; }
+    PyObject *ins = py.PySequence_GetItem(plan, 4), *outs = py.PySequence_GetItem(plan, 5);
+    PyObject *lim = py.PySequence_GetItem(plan, 6), *idx = py.PySequence_GetItem(plan, 7);
+    Py_ssize_t n_in = ins ? py.PySequence_Size(ins) : -1, n_out = outs ? py.PySequence_Size(outs) : -1;
+    int ok = n_in > 0 && n_out > 0 && lim && idx;
+    if (ok && !in->fast.io_of_vr) {            /* the references are the same in every plan: the maps once */
+        in->fast.io_of_vr = malloc(in->n_slots * sizeof(int));
+        in->fast.in_vr = malloc((size_t)n_in * sizeof(int));
+        in->fast.out_slot = malloc((size_t)n_out * sizeof(int));
+        in->fast.out_k = malloc((size_t)n_out * sizeof(int));
+        in->fast.n_in = (int)n_in, in->fast.n_out = (int)n_out;
+    }
+    ok = ok && in->fast.io_of_vr && in->fast.in_vr && in->fast.out_slot && in->fast.out_k &&
+         in->fast.n_in == n_in && in->fast.n_out == n_out;
+    if (ok) {
+        in->fast.entry = (long long (*)(long long))(intptr_t)seq_ll(plan, 0);
+        in->fast.table = seq_ll(plan, 1);
+        in->fast.io = (double *)(intptr_t)seq_ll(plan, 2);
+        in->fast.out = (double *)(intptr_t)seq_ll(plan, 3);
+        in->fast.min_step = seq_d(lim, 0), in->fast.max_step = seq_d(lim, 1), in->fast.time_tol = seq_d(lim, 2);
+        in->fast.io_t = (int)seq_ll(idx, 0), in->fast.io_h = (int)seq_ll(idx, 1), in->fast.io_in = (int)seq_ll(idx, 2);
+        for (size_t vr = 0; vr < in->n_slots; vr++) in->fast.io_of_vr[vr] = -1;
+        for (Py_ssize_t k = 0; ok && k < n_in; k++) {
+            long long vr = seq_ll(ins, k);
+            ok = vr >= 0 && (size_t)vr < in->n_slots && in->slot[vr] >= 0;
+            if (ok) in->fast.io_of_vr[vr] = in->fast.io_in + (int)k, in->fast.in_vr[k] = (int)vr;
+        }
+        for (Py_ssize_t k = 0; ok && k < n_out; k++) {
+            PyObject *pair = py.PySequence_GetItem(outs, k);
+            long long vr = pair ? seq_ll(pair, 0) : -1, j = pair ? seq_ll(pair, 1) : -1;
+            decref(pair);
+            ok = vr >= 0 && (size_t)vr < in->n_slots && in->slot[vr] >= 0 && j >= 0;
+            if (ok) in->fast.out_slot[k] = in->slot[vr], in->fast.out_k[k] = (int)j;
+        }
+        ok = ok && in->fast.entry && in->fast.table && in->fast.io && in->fast.out;
+    }
+    if (py.PyErr_Occurred()) { py.PyErr_Clear(); ok = 0; }
+    decref(ins); decref(outs); decref(lim); decref(idx);
+    in->fast.ok = ok;
+}
+
+/* fmi2SetReal of the one-call step's inputs only: into its io vector and the cache; 0 if one is not such an input. */
+static int fast_set(Instance *in, const fmi2ValueReference vr[], size_t nvr, const fmi2Real value[]) {
+    for (size_t i = 0; i < nvr; i++)
+        if (vr[i] >= in->n_slots || in->fast.io_of_vr[vr[i]] < 0) return 0;
+    for (size_t i = 0; i < nvr; i++) {
+        in->fast.io[in->fast.io_of_vr[vr[i]]] = value[i];
+        in->cache[in->slot[vr[i]]] = value[i];   /* as the slave stores an input: as given (checked by the step) */
+    }
+    in->fast.stale = 1;
+    return 1;
+}
+
+/* fmi2DoStep by the one-call step, without the GIL: 1 if it did the step (outputs in the cache), 0 if the Python step
+ * must run (nothing done, or the step begun and stopped there with a request, or to be reported: the slave knows). */
+static int fast_step(Instance *in, double t, double h) {
+    double last = in->last_successful_time;
+    /* the slave's checks of the step size and of the communication point (TireInstance.do_step), else Python words */
+    if (!(h >= in->fast.min_step && h <= in->fast.max_step)) return 0;
+    double gap = t - last, size = last < 0.0 ? -last : last; /* no libm: the library links none */
+    if (gap < 0.0) gap = -gap;
+    if (!(gap <= in->fast.time_tol * h + 1e-12 * (size > 1.0 ? size : 1.0))) return 0;
+    in->fast.io[in->fast.io_t] = t, in->fast.io[in->fast.io_h] = h;
+    in->fast.stale = 1;                           /* whatever it did, the slave learns it before Python runs */
+    if (in->fast.entry(in->fast.table) != 0) return 0;
+    for (int k = 0; k < in->fast.n_out; k++) in->cache[in->fast.out_slot[k]] = in->fast.out[in->fast.out_k[k]];
+    in->cache_valid = 1;
+    in->last_successful_time = t + h;
+    return 1;
+}
+
 /* ---- bootstrap --------------------------------------------------------------------------------------------- */
 static char *read_text(const char *path) {
     FILE *f = fopen(path, "rb");
@@ -676,6 +802,7 @@ const char *fmi2GetVersion(void) { return fmi2Version; }
 
 static void free_instance(Instance *in) {
     profile_write(in);
+    free(in->fast.io_of_vr); free(in->fast.in_vr); free(in->fast.out_slot); free(in->fast.out_k);
     free(in->profile);
     free(in->slot);
     free(in->cache);
@@ -877,6 +1004,10 @@ fmi2Status fmi2DoStep(fmi2Component c, fmi2Real currentCommunicationPoint, fmi2R
     }
     if (!allowed(in, "fmi2DoStep", B(S_STEP_COMPLETE))) return in->state == S_FATAL ? fmi2Fatal : fmi2Error;
     ProfileCall pc = prof_start(in, P_DO_STEP);
+    if (in->fast.ok && fast_step(in, currentCommunicationPoint, communicationStepSize)) {
+        prof_end(&pc, 0, 1);
+        return fmi2OK;
+    }
     PyGILState_STATE g = gil_acquire();
     prof_gil(&pc);
     PyObject *args = tuple_of(3, py.PyFloat_FromDouble(currentCommunicationPoint),
@@ -887,10 +1018,16 @@ fmi2Status fmi2DoStep(fmi2Component c, fmi2Real currentCommunicationPoint, fmi2R
     if (!r) {
         s = escaped(in, "fmi2DoStep");
     } else {
-        if (in->do_step_cached) { /* (status, values) */
+        if (in->do_step_cached) { /* (status, values[, plan of the one-call step]) */
             PyObject *st = py.PySequence_GetItem(r, 0), *values = py.PySequence_GetItem(r, 1);
             s = st ? to_status(st) : fmi2Error;
             if (s <= fmi2Warning) fill_cache(in, values);
+            if (py.PyErr_Occurred()) py.PyErr_Clear();
+            if (s <= fmi2Warning && in->cache_valid && py.PySequence_Size(r) > 2) {
+                PyObject *plan = py.PySequence_GetItem(r, 2);
+                take_plan(in, plan);
+                decref(plan);
+            }
             if (py.PyErr_Occurred()) py.PyErr_Clear();
             decref(st); decref(values);
         } else {
@@ -1006,7 +1143,8 @@ static fmi2Status get_values(Instance *in, const char *fn, const char *method, V
     }
     PyGILState_STATE g = gil_acquire();
     prof_gil(&pc);
-    int valid = in->cache_valid; /* a getter changes no value (the cache is valid only after a step) */
+    /* a getter changes no value (the cache is valid only after a step) and no array of the one-call step */
+    int valid = in->cache_valid, fast_ok = in->fast.ok;
     PyObject *r = call(in, type == T_REAL ? in->get_real : NULL, method, tuple_of(1, vr_tuple(vr, nvr)));
     fmi2Status s;
     if (!r) {
@@ -1042,7 +1180,7 @@ static fmi2Status get_values(Instance *in, const char *fn, const char *method, V
         drain(in);
         if (s == fmi2Fatal) in->state = S_FATAL;
     }
-    if (s <= fmi2Warning) in->cache_valid = valid;
+    if (s <= fmi2Warning) in->cache_valid = valid, in->fast.ok = fast_ok;
     py.PyGILState_Release(g);
     prof_end(&pc, nvr, 0);
     return s;
@@ -1050,6 +1188,13 @@ static fmi2Status get_values(Instance *in, const char *fn, const char *method, V
 
 fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2Real value[]) {
     GUARD("fmi2SetReal", SETTABLE)
+    if (in->fast.ok && nvr && vr && value) {
+        ProfileCall pc = prof_start(in, P_SET_REAL);
+        if (fast_set(in, vr, nvr, value)) {
+            prof_end(&pc, nvr, 1);
+            return fmi2OK;
+        }
+    }
     return set_values(in, "fmi2SetReal", "set_real", T_REAL, vr, nvr, value);
 }
 fmi2Status fmi2SetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2Integer value[]) {

@@ -113,6 +113,7 @@ from .modes import free_rim_matrix, modes_of
 from ..roads.profiles import GridProfile, cross_slope_along, cross_slope_at, varies_across
 from .road_contact import PreviewRoad, RoadContact
 from .rolling_radius import rolling_radius_law
+from .tables import SPEED_QUANTUM
 
 _INPUT_NAMES = ("road_height", "axle_x", "axle_z", "speed", "drive_torque")
 _M = MAX_ABS_INPUT
@@ -157,6 +158,22 @@ def _forces_of(v: np.ndarray) -> ContactForces:
     return ContactForces(float(v[0]), float(v[1]), float(v[2]), float(v[3]), float(v[4]), int(v[5]))
 
 
+#: the fields of CoupledTireModel._path, in order (each a float attribute of the model, a property over the array)
+_PATH_FIELDS = ("axle_y", "heading", "_psi_last", "_X_last", "_Y_last", "_d", "belt_along", "spin_speed")
+PATH_AXLE_Y, PATH_HEADING, PATH_PSI_LAST, PATH_X_LAST, PATH_Y_LAST, PATH_D, PATH_BELT_ALONG, PATH_SPIN = \
+    range(len(_PATH_FIELDS))
+N_PATH = len(_PATH_FIELDS)
+
+
+def _path_field(k: int) -> property:
+    def get(self) -> float:
+        return float(self._path[k])
+
+    def put(self, value: float) -> None:
+        self._path[k] = value
+    return property(get, put, doc=f"``{_PATH_FIELDS[k]}`` (see ``CoupledTireModel.__init__``), in ``_path[{k}]``")
+
+
 class CoupledTireModel:
     """Coupled rigid-flexible ring tire with a prescribed axle (see module docstring).
 
@@ -168,6 +185,15 @@ class CoupledTireModel:
 
     Use :meth:`initialise` once (static equilibrium), then :meth:`step` repeatedly.
     """
+
+    axle_y = _path_field(PATH_AXLE_Y)
+    heading = _path_field(PATH_HEADING)
+    _psi_last = _path_field(PATH_PSI_LAST)
+    _X_last = _path_field(PATH_X_LAST)
+    _Y_last = _path_field(PATH_Y_LAST)
+    _d = _path_field(PATH_D)
+    belt_along = _path_field(PATH_BELT_ALONG)
+    spin_speed = _path_field(PATH_SPIN)
 
     def __init__(self, params: TireParameters, config: ModelConfig | None = None,
                  runout: Callable[[np.ndarray], np.ndarray] | None = None):
@@ -200,6 +226,11 @@ class CoupledTireModel:
         self._speed_mode = self.config.spin_mode == "speed"
         if self._speed_mode:
             self._pv[P_IAY] = math.inf
+        # the held inputs of the wheel's path and spin, and the path's state, in one array (_PATH_FIELDS: properties
+        # below) that the one-call step of models/fast_step.py reads and writes as this class's Python code does
+        self._path = np.zeros(N_PATH)
+        #: a step that the one-call step began and stopped with a request (models/fast_step.py): [1, its code]
+        self.pending = np.zeros(2)
         #: the spin_speed input [rad/s] (:meth:`set_spin_speed`), used in spin_mode 'speed'
         self.spin_speed = 0.0
         self._spin_before = 0.0
@@ -212,22 +243,15 @@ class CoupledTireModel:
         self.output_vector = np.zeros(rs.N_OUT)
         self.output_fields = rs.OUTPUT_FIELDS
         self._initialised = False
-        #: the tire's world lateral position [m] (the axle_y input, :meth:`set_lateral_position`)
-        self.axle_y = 0.0
+        # axle_y: the tire's world lateral position [m] (the axle_y input, :meth:`set_lateral_position`); heading: the
+        # heading input [rad] (:meth:`set_heading`), held over the next step; the wheel on the world road along its
+        # heading (:meth:`_wheel_path`): _psi_last the heading held over the last step (or at initialisation) [rad],
+        # _X_last, _Y_last the world axle_x, axle_y then [m], and _d the offset [m] of the in-plane axle coordinate x_p
+        # (the axle_x the compiled step sees) from the world axle_x: x_p = axle_x + d; belt_along: the belt centre's
+        # offset [m] from the axle input along the wheel plane at the last output (on the heading's path,
+        # :attr:`turned`), for the world outputs (belt_x, the contact point).  All 0 here (np.zeros above).
         #: the road coordinate under the axle at initialisation [m]: its world x (axle_x) on the flat base, 0 on a drum
         self._s0 = 0.0
-        #: the heading input [rad] (:meth:`set_heading`), held over the next step
-        self.heading = 0.0
-        # the wheel on the world road along its heading (:meth:`_wheel_path`): the heading held over the last step (or
-        # at initialisation) [rad], the world axle_x, axle_y then [m], and the offset [m] of the in-plane axle
-        # coordinate x_p (the axle_x the compiled step sees) from the world axle_x: x_p = axle_x + d
-        self._psi_last = 0.0
-        self._X_last = 0.0
-        self._Y_last = 0.0
-        self._d = 0.0
-        #: the belt centre's offset [m] from the axle input along the wheel plane at the last output (on the heading's
-        #: path, :attr:`turned`), for the world outputs (belt_x, the contact point)
-        self.belt_along = 0.0
 
     @property
     def road(self):
@@ -332,6 +356,12 @@ class CoupledTireModel:
         return (road_height if self.preview is None else 0.0) + self._pv[rs.M_ROAD_Z]
 
     # ---- the world road ---------------------------------------------------------------------------------
+    @property
+    def path_state(self) -> np.ndarray:
+        """The held world inputs and the path's state (``_PATH_FIELDS``), shape (N_PATH,): the array itself, which the
+        one-call step (models/fast_step.py) writes."""
+        return self._path
+
     def set_lateral_position(self, axle_y: float) -> None:
         """Put the tire at the world lateral position ``axle_y`` [m] (y to the left): the in-plane contact then
         samples the world road along its centre plane there (a grid road's section, a cross slope's height).  A road
@@ -546,12 +576,16 @@ class CoupledTireModel:
         return self._step_outputs()
 
     def _prefill_table(self, R_l: float, speed: float) -> None:
-        """Solve the flat-road table of ``speed`` [m/s] on the band R_l +- ``config.table_prefill`` [m] about the static
-        loaded radius R_l [m] (:meth:`~tire_fmu.models.tables.FlatTable.fill_range`; the grid index of a loaded
-        radius is floor(R_l / spacing), :func:`~tire_fmu.physics.ring_step.table_lookup`)."""
-        table = self.road_contact.route_for(speed).table
+        """Solve the flat-road tables of ``speed`` [m/s] and of the two neighbouring speed quanta (a rolling tire's
+        speed wanders across a quantum's edge: a vehicle's wheel at 60 km/h moves by a few cm/s) on the band R_l +-
+        ``config.table_prefill`` [m] about the static loaded radius R_l [m]
+        (:meth:`~tire_fmu.models.tables.FlatTable.fill_range`; the grid index of a loaded radius is
+        floor(R_l / spacing), :func:`~tire_fmu.physics.ring_step.table_lookup`)."""
         half = self.config.table_prefill
-        table.fill_range(math.floor((R_l - half) / table.h), math.floor((R_l + half) / table.h) + 1)
+        q = round(speed / SPEED_QUANTUM)
+        for v in ((q - 1) * SPEED_QUANTUM, speed, (q + 1) * SPEED_QUANTUM):
+            table = self.road_contact.route_for(v).table
+            table.fill_range(math.floor((R_l - half) / table.h), math.floor((R_l + half) / table.h) + 1)
 
     def _route_contact(self, dx: float, R_belt: float, lift: float, speed: float) -> ContactForces:
         """``RoadContact.contact(0, dx, R_belt, lift, speed, 0)`` by the compiled step's route (bit for bit the same
@@ -667,37 +701,50 @@ class CoupledTireModel:
             t0 = float(st[rs.OUT_T])
             s_now = rs.grid_s_at(t0, st[rs.T], st[rs.T_PREV], st[rs.S], st[rs.S_PREV])
             preview.add(s_now + self.config.preview_distance, road_height, s_now)
-        code = rs.step_kernel(st, w, self._backup, self._pv, rd, table.tab, route.arrays(), self.output_vector)
+        pending = self.pending
+        if pending[0] != 0.0:
+            # the one-call step (models/fast_step.py) began this step (the inputs above, the same values) and stopped
+            # with this request: go on from it as if the first step_kernel call below had returned it
+            code = int(pending[1])
+            pending[0] = 0.0
+        else:
+            code = rs.step_kernel(st, w, self._backup, self._pv, rd, table.tab, route.arrays(), self.output_vector)
         while code != rs.DONE:
-            if code == rs.NEED_CONTACT:
-                try:
-                    c = self.road_contact.contact(*w[rs.W_REQ:rs.W_REQ + 6].tolist())
-                except ContactError as exc:
-                    self._roll_back(saved_preview)
-                    raise ModelInputError("axle_z", axle_z, f"contact solve failed: {exc}") from exc
-                except ModelInputError:
-                    self._roll_back(saved_preview)          # a preview road reversed beyond its buffer
-                    raise
-                w[rs.W_C:rs.W_C + 6] = c
-                w[rs.W_HAVE_C] = 1.0
-            elif code == rs.NEED_POINT:
-                table.fill(int(w[rs.W_POINT]))
-            elif code == rs.NEED_BAND:
-                route.set_band(int(w[rs.W_POINT]))
-            elif code == rs.PENETRATION:
-                self._roll_back(saved_preview)
-                raise self._penetration_error(float(w[rs.W_COMP]), axle_z)
-            elif code == rs.CONTACT_FAILED:
-                self._roll_back(saved_preview)
-                message = route.solver.failure_message(float(w[rs.W_COMP]), int(w[rs.W_POINT]))
-                raise ModelInputError("axle_z", axle_z, f"contact solve failed: {message}")
-            else:
-                self._roll_back(saved_preview)
-                raise ModelInputError("axle_z", axle_z, "contact solve failed: singular integrator matrix")
+            self._answer(code, route, axle_z, saved_preview)
             code = rs.step_kernel(st, w, self._backup, self._pv, rd, table.tab, route.arrays(), self.output_vector)
         if turned:
             self._commit_path(world_x, d, axle_x)
         return int(w[rs.W_BAD])
+
+    def _answer(self, code: int, route, axle_z: float, saved_preview) -> None:
+        """Answer the compiled step's request ``code`` (a contact, a table point, a band) so that it can go on, or
+        restore the state of the step's start and raise the error it stands for (ModelInputError naming axle_z)."""
+        w = self._w
+        if code == rs.NEED_CONTACT:
+            try:
+                c = self.road_contact.contact(*w[rs.W_REQ:rs.W_REQ + 6].tolist())
+            except ContactError as exc:
+                self._roll_back(saved_preview)
+                raise ModelInputError("axle_z", axle_z, f"contact solve failed: {exc}") from exc
+            except ModelInputError:
+                self._roll_back(saved_preview)          # a preview road reversed beyond its buffer
+                raise
+            w[rs.W_C:rs.W_C + 6] = c
+            w[rs.W_HAVE_C] = 1.0
+        elif code == rs.NEED_POINT:
+            route.table.fill(int(w[rs.W_POINT]))
+        elif code == rs.NEED_BAND:
+            route.set_band(int(w[rs.W_POINT]))
+        elif code == rs.PENETRATION:
+            self._roll_back(saved_preview)
+            raise self._penetration_error(float(w[rs.W_COMP]), axle_z)
+        elif code == rs.CONTACT_FAILED:
+            self._roll_back(saved_preview)
+            message = route.solver.failure_message(float(w[rs.W_COMP]), int(w[rs.W_POINT]))
+            raise ModelInputError("axle_z", axle_z, f"contact solve failed: {message}")
+        else:
+            self._roll_back(saved_preview)
+            raise ModelInputError("axle_z", axle_z, "contact solve failed: singular integrator matrix")
 
     @staticmethod
     def _check_step(dt) -> float:

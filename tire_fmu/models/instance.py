@@ -39,12 +39,14 @@ import math
 import traceback
 from typing import Any, Callable
 
-from ..interface import (CONFIG, ERROR, INPUTS, MAX_STEP, MIN_STEP, MODEL_CONFIG_NAMES, OK, OUTPUTS, WARNING,
-                         TIME_TOLERANCE, ModelInputError, Variable, all_variables)
+from ..interface import (CONFIG, ERROR, INPUTS, MAX_ABS_INPUT, MAX_STEP, MIN_STEP, MODEL_CONFIG_NAMES, OK, OUTPUTS,
+                         WARNING, TIME_TOLERANCE, ModelInputError, Variable, all_variables)
 from ..parameters import BUILTIN_SETS, DEFAULT_SET, PARAMETER_SPECS, ParameterError, load_parameter_set
 from ..roads.profiles import varies_across
 from .config import ModelConfig
+from .fast_step import FAST_INPUTS, FastStep
 from .registry import DEFAULT_MODEL, create_model
+from .tables import SPEED_QUANTUM
 
 LogCallback = Callable[[int, str], None]
 """``log(status, message)``: receives every message the instance reports."""
@@ -156,6 +158,11 @@ class TireInstance:
         if self.mode == "initialization" and self._needs_initialise and name in OUTPUTS:
             self._initialise(log_failure=False)
         return self.values[name]
+
+    @property
+    def output_index(self) -> dict[str, int]:
+        """name -> index in the model's output vector of each output read from it after a step (a copy)."""
+        return dict(self._out_index)
 
     def values_of(self, names: tuple) -> list:
         """[:meth:`get` of each name]: after a step, outputs straight from the model's output vector (and, in a
@@ -325,6 +332,48 @@ class TireInstance:
         if self._varies:
             self.values["road_cross_slope"] = self._world.road_cross_slope()
         return OK
+
+    # ---- the one-call step (models/fast_step.py), for the FMU's C layer --------------------------------------------
+    def fast_step(self) -> FastStep | None:
+        """The one-call step of the model at the present speed's contact route
+        (:class:`~tire_fmu.models.fast_step.FastStep`), or None: not stepping, no such step for this model or
+        configuration (``fast_step_arrays``), or a world road whose cross-slope output needs Python after a step.
+        Its steps are this instance's do_step, bit for bit, while the caller keeps :meth:`fast_sync` informed."""
+        getter = getattr(self.model, "fast_step_arrays", None)
+        if self.mode != "stepping" or not self._layer or self._varies or not self._live or getter is None:
+            return None
+        v = self.values
+        arrays = getter(v["speed"])
+        if isinstance(arrays, str):
+            return None
+        # route_for's key is round(speed / SPEED_QUANTUM): the open interval of speeds with this key, a margin inside
+        q = round(v["speed"] / SPEED_QUANTUM)
+        bounds = ((q - 0.5 + 1e-9) * SPEED_QUANTUM, (q + 0.5 - 1e-9) * SPEED_QUANTUM)
+        fields = self.model.output_fields
+        try:
+            return FastStep(arrays, (_RH, _AX, _AZ, _V, _TQ, _VY, _CAM, _YAW, _MUS),
+                            [MAX_ABS_INPUT[n] for n in FAST_INPUTS[-3:]], bounds,
+                            getattr(self.model.inner.road.profile, "cross_slope", 0.0), fields.index("spin_torque"),
+                            fields.index("contact_point_x"), [float(v[n]) for n in FAST_INPUTS])
+        except ValueError:                      # an array of another type or layout: the Python step only
+            return None
+
+    def fast_sync(self, time: float, inputs) -> None:
+        """After one-call steps: the inputs they took (FAST_INPUTS' values) and the time [s] the last one ended."""
+        store = self.values
+        for name, value in zip(FAST_INPUTS, inputs):
+            store[name] = float(value)
+        self.time = float(time)
+
+    def fast_failed(self, current_time: float, step_size: float, code: int) -> int:
+        """Report a one-call step that failed after its in-plane step (FAST_FAILED: code -1 the layer's matrix, else
+        the non-finite output's code) as :meth:`do_step` reports it; ERROR."""
+        if code < 0:
+            message = "RuntimeError: out-of-plane layer: singular integrator matrix"
+        else:
+            name, value = self.model.bad_output(code)
+            message = f"the model produced a non-finite output {name!r} = {value!r}"
+        return self._fail(f"doStep at t={current_time!r} s, step {step_size!r} s: {message}")
 
     def _fail(self, message: str, keep_failure: bool = False) -> int:
         """Report ``message`` as ERROR and put the instance in error (the first cause is kept as ``failure``)."""

@@ -62,8 +62,10 @@ from ..physics import out_of_plane as op
 from ..physics import ring_step as rs
 from ..physics.out_of_plane import L_BAD, L_CAM, L_CODE, L_DT, L_FY, L_SCALE, L_VY, L_YAW, layer_kernel
 from ..physics.rigid_ring import P_FXS, P_FYL, P_MU, P_VSY
+from ..roads.profiles import varies_across
 from .config import ModelConfig
 from .coupled import CoupledTireModel
+from .fast_step import pressure_centre
 
 #: nodes of the parabolic footprint of the brush (the table route's fallback, module docstring).  The node count sets
 #: how much of the trailing edge slides at small slip (the last nodes carry little load): F_y / alpha at 0.25 deg,
@@ -145,7 +147,11 @@ class OutOfPlaneTireModel:
         self._fz = np.zeros(N_FOOTPRINT_NODES)
         self._fx0 = np.zeros(N_FOOTPRINT_NODES)
         self._y_old = np.zeros(op.N_STATES)
-        self._layer_in = list(LAYER_DEFAULTS)
+        # the layer's inputs of the last step (lateral_velocity, camber, yaw_rate, mu_scale), an array that the one-call
+        # step of models/fast_step.py writes; the couplings and friction a step that it began set, saved for a refusal
+        # in the step's Python part ([1, the five values of ``before`` in advance()])
+        self._layer_in = np.array(LAYER_DEFAULTS, dtype=float)
+        self.pending_before = np.zeros(6)
         self.output_vector = np.zeros(len(OUTPUT_FIELDS))
         self._work = np.zeros(len(OUTPUT_FIELDS))
         self._lay = np.zeros(op.N_LAY)
@@ -225,7 +231,7 @@ class OutOfPlaneTireModel:
         Fz = u[op.U_FZ]
         x_p = y_p = 0.0
         if Fz > 0.0 and u[op.U_LEN] > 0.0:
-            x_p = float(np.dot(self._fz, self._x)) / float(np.sum(self._fz))
+            x_p = pressure_centre(self._fz, self._x)       # the one-call step's summation (models/fast_step.py)
             y_p = -gamma * u[op.U_KZ] * self._pv[op.P_W] ** 2 / (12.0 * Fz)
         inner = self.inner
         lateral = y[op.Y_B] + R_l * math.tan(gamma) + y_p
@@ -270,6 +276,31 @@ class OutOfPlaneTireModel:
             self._caller_rd[rs.R_BAND_M] = route.solver.band_half_width
         return self._solve
 
+    def fast_step_arrays(self, speed: float) -> list | str:
+        """The arrays of the one-call step (:func:`tire_fmu.models.fast_step.fast_step_kernel`, without its io vector)
+        at ``speed`` [m/s], or why this configuration has none: its glue must be what that kernel mirrors (a road
+        constant across y and not a drum, no preview road, spin mode 'torque', the flexible contact, a compiled route
+        whose profile the kernel's height reads: flat, tabulated or random), and the layer's solve arrays the
+        route's own (the compiled route)."""
+        inner = self.inner
+        config, profile = inner.config, inner.road.profile
+        if inner.preview is not None or config.spin_mode != "torque" or config.contact_mode != "flexible":
+            return "a preview road, spin mode 'speed' or the single-point contact"
+        if config.drum_radius != 0.0 or varies_across(profile):
+            return "a drum or a road that varies across y"
+        route = inner.road_contact.route_for(speed)
+        rd = route.rd
+        if rd[rs.R_ROUTE] == rs.ROUTE_CALLER or rd[rs.R_PROFILE] not in (rs.PROFILE_FLAT, rs.PROFILE_TABULATED,
+                                                                        rs.PROFILE_RANDOM):
+            return "a contact route or profile of the Python side"
+        self._solve_arrays(speed)
+        if route is not self._route or self._caller_rd is not None:
+            return "the layer reads a Python-side solve"
+        return [inner._st, inner._w, inner._backup, inner._pv, rd, route.table.tab, *route.arrays(),
+                inner.output_vector, inner.path_state, inner.pending, self._y, self._y_old, self._u, self._x, self._fz,
+                self._fx0, self._pv, self._fo, self._lay, self._work, self.output_vector, *self._solve, self._layer_in,
+                self.pending_before]
+
     @property
     def footprint_from_solve(self) -> bool:
         """True when the last step's brush ran on the contact solve's node shape (False: the parabola)."""
@@ -297,7 +328,7 @@ class OutOfPlaneTireModel:
         self._y[:] = 0.0
         self._fo[:] = 0.0
         self._lay[op.L_SCALE] = 1.0
-        self._layer_in = [vy, cam, r, ms]
+        self._layer_in[:] = (vy, cam, r, ms)
         self._run_layer(0.0, vy, cam, r, 0)                 # dt = 0: the inputs, footprint and outputs only
         contact = self._u[op.U_FZ] > 0.0
         if contact and (vy != 0.0 or cam != 0.0 or r != 0.0):
@@ -342,7 +373,12 @@ class OutOfPlaneTireModel:
         inner = self.inner
         lay = self._lay
         pv_in = inner._pv
-        before = (pv_in[P_MU], self._pv[op.P_MU], pv_in[P_FXS], pv_in[P_FYL], pv_in[P_VSY])
+        saved = self.pending_before
+        if saved[0] != 0.0:         # a step the one-call step began (models/fast_step.py): its values before it
+            before = tuple(saved[1:].tolist())
+            saved[0] = 0.0
+        else:
+            before = (pv_in[P_MU], self._pv[op.P_MU], pv_in[P_FXS], pv_in[P_FYL], pv_in[P_VSY])
         if mu_scale != self._layer_in[3]:
             self._set_friction(mu_scale)
         pv_in[P_FXS] = lay[L_SCALE]
@@ -354,7 +390,7 @@ class OutOfPlaneTireModel:
             # a refused step leaves both layers as they were: the couplings and the friction set for it too
             pv_in[P_MU], self._pv[op.P_MU], pv_in[P_FXS], pv_in[P_FYL], pv_in[P_VSY] = before
             raise
-        self._layer_in = [lateral_velocity, camber, yaw_rate, mu_scale]
+        self._layer_in[:] = (lateral_velocity, camber, yaw_rate, mu_scale)
         # _run_layer, inline (the FMU's hot path)
         lay[L_DT] = dt
         lay[L_VY] = lateral_velocity
@@ -393,7 +429,7 @@ class OutOfPlaneTireModel:
     def get_state(self):
         """Snapshot of both layers (picklable, plain data); :meth:`set_state` restores it bit-identically."""
         return {"in_plane": self.inner.get_state(), "y": self._y.copy(), "u": self._u.copy(), "fo": self._fo.copy(),
-                "x": self._x.copy(), "fz": self._fz.copy(), "lay": self._lay.copy(), "inputs": list(self._layer_in),
+                "x": self._x.copy(), "fz": self._fz.copy(), "lay": self._lay.copy(), "inputs": self._layer_in.tolist(),
                 "out": self.output_vector.copy()}
 
     def set_state(self, state) -> None:
@@ -406,6 +442,6 @@ class OutOfPlaneTireModel:
         self._x[:] = state["x"]
         self._fz[:] = state["fz"]
         self._lay[:] = state["lay"]
-        self._layer_in = list(state["inputs"])
+        self._layer_in[:] = list(state["inputs"])
         self.output_vector[:] = state["out"]
         self._set_friction(float(state["inputs"][3]))

@@ -43,7 +43,7 @@ import numba
 #: the files whose kernels call each other (relative to this folder); their joint hash keys the cache
 KERNEL_FILES = ("numerics/_jit.py", "roads/profiles.py", "physics/tread.py", "physics/contact_newton.py",
                 "physics/contact_kernel.py", "physics/longitudinal.py", "physics/friction.py", "physics/rigid_ring.py",
-                "physics/ring_step.py", "physics/out_of_plane.py")
+                "physics/ring_step.py", "physics/out_of_plane.py", "models/fast_step.py")
 
 #: the package root: KERNEL_FILES are paths relative to it
 _ROOT = Path(__file__).resolve().parents[1]
@@ -122,9 +122,12 @@ def seed_cache(carried: str | os.PathLike) -> int:
 
 
 def _kernel_hash(folder: Path, package: str) -> str:
+    """The content key of the kernel files under ``folder``; a file a package does not carry (an FMU that embeds only
+    some layers: the Vehicle FMU has no ``models``) is hashed as absent, so the key is still the content's."""
     digest = hashlib.sha256(package.encode() + b"\0")
     for name in KERNEL_FILES:
-        digest.update(name.encode() + b"\0" + (folder / name).read_bytes() + b"\0")
+        path = folder / name
+        digest.update(name.encode() + b"\0" + (path.read_bytes() if path.is_file() else b"\0absent\0") + b"\0")
     return digest.hexdigest()[:20]
 
 

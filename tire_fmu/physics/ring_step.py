@@ -203,6 +203,10 @@ def _point_level(s, rd, cx):
     return interp_point(s, cx[CX_PROF_S], cx[CX_PROF_Z])
 
 
+#: the profile's height at one road coordinate, for the one-call step's contact point (models/fast_step.py)
+point_level = _point_level
+
+
 @kernel
 def _road_under_band(s_belt, nb, rd, cx):
     """The road height [m] under the band's nb nodes, the belt over road coordinate s_belt [m]:
