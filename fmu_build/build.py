@@ -7,7 +7,8 @@ Both FMUs are assembled here the same way (:func:`build_fmu`, :data:`MODELS`):
   embeds no Python and links no libpython (it finds the C API at run time);
 - ``resources/<prefix>_<hash>/``: the code the model runs, renamed per build so that two different builds can
   share a process -- for TireRing the parts of ``tire_fmu`` it runs (interface, parameters, numerics, roads, physics, models),
-  for QuarterCar ``quarter_car_model.py`` -- plus the adapter (``tire_slave.py`` or ``quarter_car_slave.py``,
+  for QuarterCar ``quarter_car_model.py``, for Vehicle its model files and the parts of ``tire_fmu`` below the models
+  (its step is a kernel of the physics) -- plus the adapter (``tire_slave.py`` or ``quarter_car_slave.py``,
   as ``fmu_slave.py``) and the state format (``fmu_state.py``), their absolute imports made relative;
   ``resources/fmu_bootstrap.py`` and ``resources/fmu_runtime.json`` (GUID, package, host requirements, and for
   TireRing the parameter set);
@@ -96,10 +97,15 @@ MODELS = {
     "QuarterCar": ModelSpec(HERE / "quarter_car_description.py", HERE / "quarter_car_slave.py",
                             (HERE / "quarter_car_model.py", HERE / "fmu_state.py"), (), "quarter_car",
                             ("numpy>=1.24", "scipy>=1.10"), kernels=False),
-    # the vehicle body (issue 23): the quarter car's slave and model classes, subclassed
+    # the vehicle body (issue 23): the quarter car's slave and model classes, subclassed; its step is the numba kernel
+    # of tire_fmu/physics/vehicle_body.py, compiled at first use into the content-keyed cache (numerics/_jit.py: the
+    # key covers every kernel file, so the FMU embeds the roads and the physics too) -- the FMU carries no compile
+    # cache (its warm-up, fmu_build/warm_kernels.py, drives a tire); one small kernel, about 3 s once per build
     "Vehicle": ModelSpec(HERE / "vehicle_description.py", HERE / "vehicle_slave.py",
                          (HERE / "vehicle_model.py", HERE / "quarter_car_slave.py", HERE / "quarter_car_model.py",
-                          HERE / "fmu_state.py"), (), "vehicle", ("numpy>=1.24", "scipy>=1.10"), kernels=False),
+                          HERE / "fmu_state.py"),
+                         (("tire_fmu", ("__init__.py", "interface.py", "parameters", "numerics", "roads", "physics")),),
+                         "vehicle", HOST_REQUIREMENTS, kernels=False),
 }
 
 #: Files of embedded packages that belong in the FMU (code and package data only).

@@ -95,7 +95,7 @@ class QuarterCarModel:
         self._log = log
         self.variables = {**{n: "parameter" for n in self.PARAMETERS}, **{n: "input" for n in self.INPUTS},
                           **{n: "output" for n in self.OUTPUTS}, "error_message": "local"}
-        self._values: dict[str, object] = {}
+        self._values = self._new_values()
         self._input_names = frozenset(self.INPUTS)
         self._mode = "instantiated"
         self._failure = ""
@@ -110,6 +110,10 @@ class QuarterCarModel:
             self._values[name] = 0.0
         self._values["error_message"] = ""
         self._update_outputs()
+
+    def _new_values(self) -> dict:
+        """The (empty) name -> value table of the variables (the vehicle body keeps its Real ones in an array)."""
+        return {}
 
     # ---- variable access ----
     def get(self, name: str):
@@ -212,6 +216,27 @@ class QuarterCarModel:
 
     def do_step(self, current_time, step_size) -> int:
         """Advance one communication step; OK or ERROR (state and outputs unchanged, instance in error)."""
+        refused = self._refusal(current_time, step_size)
+        if refused is not None:
+            return refused
+        try:
+            message = self._check_inputs(current_time)
+            if message:
+                return self._fail(message)
+            x = self.advance(float(step_size))
+            if not np.all(np.isfinite(x)):
+                return self._fail(f"doStep at t={current_time!r} s: the state became non-finite")
+        except Exception as exc:  # a model failure is an error of the step, never an exception
+            return self._fail(f"doStep at t={current_time!r} s: {type(exc).__name__}: {exc}")
+        self._x = x
+        self._update_outputs()
+        self.time = current_time + step_size
+        return OK
+
+    def _refusal(self, current_time, step_size) -> int | None:
+        """ERROR (reported, the instance in error) if a step from ``current_time`` [s] over ``step_size`` [s] cannot
+        be made: not stepping, a step size outside [MIN_STEP, MAX_STEP], a time that is not where the last step
+        ended; else None."""
         if self._mode != "stepping":
             if self._mode == "failed":
                 return self._fail(f"doStep at t={current_time!r} s refused: the instance is in error since "
@@ -226,19 +251,7 @@ class QuarterCarModel:
             return self._fail(f"doStep: currentCommunicationPoint = {current_time!r} s is not the end of the last "
                               f"step, {self.time!r} s (FMI 2.0 steps continue where the last one ended; "
                               f"fmi2SetFMUstate restores an earlier time)")
-        try:
-            message = self._check_inputs(current_time)
-            if message:
-                return self._fail(message)
-            x = self.advance(float(step_size))
-            if not np.all(np.isfinite(x)):
-                return self._fail(f"doStep at t={current_time!r} s: the state became non-finite")
-        except Exception as exc:  # a model failure is an error of the step, never an exception
-            return self._fail(f"doStep at t={current_time!r} s: {type(exc).__name__}: {exc}")
-        self._x = x
-        self._update_outputs()
-        self.time = current_time + step_size
-        return OK
+        return None
 
     def _check_inputs(self, current_time) -> str:
         """'' if every input is finite, else the message naming the first that is not."""

@@ -1,4 +1,5 @@
-"""The vehicle body of the full-vehicle co-simulation (issue 23): plain Python (no FMI code), numpy and scipy only.
+"""The vehicle body of the full-vehicle co-simulation (issue 23): no FMI code; numpy, scipy, and the compiled step of
+``tire_fmu/physics/vehicle_body.py`` (numba; the Vehicle FMU embeds that part of ``tire_fmu``).
 
 A C-segment car on four tire FMUs. Degrees of freedom (SI units, ISO 8855 vehicle axes: x forward, y left, z up):
 
@@ -32,7 +33,11 @@ A C-segment car on four tire FMUs. Degrees of freedom (SI units, ISO 8855 vehicl
 
 Integration per communication step with the tire forces held (zero-order hold, as FMI inputs): the ride exactly
 (matrix exponential of the augmented linear system, cached per step size), the planar motion by one classical RK4
-step (time constants >= 50 ms at the 1 ms step), the wheel spin exactly (constant torques) with the brake clamp.
+step (time constants >= 50 ms at the 1 ms step), the wheel spin exactly (constant torques) with the brake clamp, the
+driver's two integrators (speed error, path curvature error) by one Euler step. This module builds the constants
+and the ride's step matrices (Python, once); the per-step arithmetic is :func:`tire_fmu.physics.vehicle_body.body_step`
+(numba, on the array of the Real variables: a step costs a few microseconds, issue 23 item 4). The outputs after a
+step are those of the new state with the driver evaluated at the step's start time.
 
 Outputs per wheel (fl, fr, rl, rr) are the TireRing inputs of issue 22 (``tire_fmu/interface.py``): ``axle_x``,
 ``axle_y`` (world position of the wheel centre), ``axle_z`` (its height), ``speed`` and ``lateral_velocity`` (its
@@ -46,9 +51,12 @@ Status contract as :mod:`quarter_car_model` (0 OK, 1 Warning, 3 Error; no step i
 
 from __future__ import annotations
 
-import math
+from collections.abc import MutableMapping
 
 import numpy as np
+
+from tire_fmu.physics import vehicle_body
+from tire_fmu.physics.vehicle_body import spin_step  # noqa: F401 - the spin step, part of this module's API
 
 from .quarter_car_model import (ERROR, MAX_STEP, MIN_STEP, OK, TIME_TOLERANCE, WARNING,  # noqa: F401
                                 QuarterCarModel)
@@ -250,81 +258,111 @@ def discretise(a: np.ndarray, b: np.ndarray, h: float) -> tuple[np.ndarray, np.n
     return e[:n, :n], e[:n, n:]
 
 
-def planar_rates(s, fx: float, fy: float, mz: float, p) -> tuple:
-    """d/dt of (X, Y, psi, u, v, r) with the body-frame tire force sums (fx, fy) [N] and yaw moment mz [N.m]."""
-    _, _, psi, u, v, r = s
-    m = p["m_s"] + 2 * p["m_u_front"] + 2 * p["m_u_rear"]
-    drag = 0.5 * p["air_density"] * p["cd_area"] * u * abs(u)
-    c, sn = math.cos(psi), math.sin(psi)
-    return (u * c - v * sn, u * sn + v * c, r, (fx - drag) / m + v * r, fy / m - u * r, mz / p["I_zz"])
-
-
-def rk4(f, s, h: float) -> list:
-    """One classical Runge-Kutta step of ds/dt = f(s) over h (s a sequence of floats)."""
-    k1 = f(s)
-    k2 = f([a + 0.5 * h * b for a, b in zip(s, k1)])
-    k3 = f([a + 0.5 * h * b for a, b in zip(s, k2)])
-    k4 = f([a + h * b for a, b in zip(s, k3)])
-    return [a + h / 6.0 * (b1 + 2 * b2 + 2 * b3 + b4) for a, b1, b2, b3, b4 in zip(s, k1, k2, k3, k4)]
-
-
-def spin_step(omega: float, drive: float, tire: float, brake: float, inertia: float, h: float) -> float:
-    """Exact step of I domega/dt = drive + tire - brake sgn(omega) with the torques held [N.m]: a wheel that reaches
-    omega = 0 stops there, and a wheel at rest stays while |drive + tire| <= brake (Coulomb friction)."""
-    free = drive + tire
-    if omega == 0.0 and abs(free) <= brake:
-        return 0.0
-    direction = math.copysign(1.0, omega if omega != 0.0 else free)
-    new = omega + h * (free - brake * direction) / inertia
-    return 0.0 if omega != 0.0 and new * omega < 0.0 else new
-
-
-#: the variable names of each wheel's quantities, per name of _WHEEL_IN, _WHEEL_OUT and the wheel inputs (built once:
-#: the step reads and writes them every communication step)
-_WHEEL_KEYS = {n: tuple(f"{n}_{w}" for w in WHEELS)
-               for n in (*_WHEEL_IN, *_WHEEL_OUT, "omega", "drive_torque", "brake_torque")}
-#: per wheel, the outputs _update_outputs writes (0-8), the omega input it reads (9) and the heading output (10)
-_WHEEL_OUT_KEYS = tuple(tuple(f"{n}_{w}" for n in ("axle_x", "axle_y", "axle_z", "speed", "lateral_velocity", "camber",
-                                                  "yaw_rate", "spin_speed", "wheel_torque", "omega", "heading"))
-                        for w in WHEELS)
+#: the Real variables in value-reference order (parameters, inputs, outputs: the order of the slave's variable table)
+REAL_NAMES = (*PARAMETERS, *INPUTS, *OUTPUTS)
+_N_PARAMETERS = len(PARAMETERS)
+_INPUTS = slice(_N_PARAMETERS, _N_PARAMETERS + len(INPUTS))
+_OUTPUTS = slice(_INPUTS.stop, len(REAL_NAMES))
+if (list(INPUTS) != ["steering_wheel_angle", *(f"{n}_{w}" for w in WHEELS for n in vehicle_body.WHEEL_INPUTS)]
+        or list(OUTPUTS) != [*(f"{n}_{w}" for w in WHEELS for n in vehicle_body.WHEEL_OUTPUTS),
+                             *vehicle_body.BODY_OUTPUTS, *(f"heading_{w}" for w in WHEELS)]):
+    raise ImportError("the Vehicle FMU's inputs or outputs are not in the order of tire_fmu/physics/vehicle_body.py")
 
 # state vector layout: ride (14: q = z, theta, phi, z_u1..4 deviations, then their rates), planar (6: X, Y, psi, u,
 # v, r), wheel spin (4), driver (2: integral of the speed error [m], steering-wheel angle of the path control [rad])
 RIDE, PLANAR, SPIN, DRIVER = slice(0, 14), slice(14, 20), slice(20, 24), slice(24, 26)
 
 
+class RealValues(MutableMapping):
+    """name -> value of every variable of the body, the Real ones held in one float64 array in value-reference order
+    (:data:`REAL_NAMES`; the compiled step reads the inputs and writes the outputs there, the slave sets and gets
+    value references there), ``error_message`` beside it. Names cannot be added or removed."""
+
+    def __init__(self):
+        self.array = np.zeros(len(REAL_NAMES))
+        self.index = {name: i for i, name in enumerate(REAL_NAMES)}
+        self.error_message = ""
+
+    def __getitem__(self, name: str):
+        i = self.index.get(name)
+        if i is None:
+            if name == "error_message":
+                return self.error_message
+            raise KeyError(name)
+        return float(self.array[i])
+
+    def __setitem__(self, name: str, value) -> None:
+        if name == "error_message":
+            self.error_message = str(value)
+        else:
+            self.array[self.index[name]] = value
+
+    def __delitem__(self, name: str) -> None:
+        raise TypeError(f"the body's variables are fixed: {name!r} cannot be removed")
+
+    def __iter__(self):
+        yield from self.index
+        yield "error_message"
+
+    def __len__(self) -> int:
+        return len(self.index) + 1
+
+
 class VehicleModel(QuarterCarModel):
     """The vehicle body (module docstring) with the calls of :class:`quarter_car_model.QuarterCarModel`.
 
-    The step works on Python floats for the four wheels (numpy only for the 14-state ride): a numpy call costs
-    about 1 us, and this body steps beside four tires whose step is 20-170 us.
+    The step is compiled (:func:`tire_fmu.physics.vehicle_body.body_step`, numba): it reads the inputs from and
+    writes the outputs to the array of :class:`RealValues`, so a step costs a few microseconds (issue 23 item 4).
     """
 
     PARAMETERS, INPUTS, OUTPUTS = PARAMETERS, INPUTS, OUTPUTS
     STATE_SHAPE = (26,)
 
+    def _new_values(self) -> RealValues:
+        values = RealValues()
+        self._inputs, self._outputs = values.array[_INPUTS], values.array[_OUTPUTS]   # views, fixed for its life
+        return values
+
+    @property
+    def real_array(self) -> np.ndarray:
+        """The values of the Real variables in value-reference order (:data:`REAL_NAMES`), shape (136,); a view."""
+        return self._values.array
+
     def _wheel(self, name: str) -> list[float]:
         v = self._values
-        return [v[k] for k in _WHEEL_KEYS[name]]
+        return [v[f"{name}_{w}"] for w in WHEELS]
 
-    def _constants(self) -> dict:
-        """What the step needs of the parameters (fixed from exit_initialisation on)."""
+    def _constants(self) -> tuple[np.ndarray, np.ndarray, tuple]:
+        """What the step needs of the parameters (fixed from exit_initialisation on): the constants ``k`` and the
+        heave acceleration row ``acc`` of :mod:`tire_fmu.physics.vehicle_body`, and the continuous (A, B)."""
         v = self._values
-        xc, yc = corner_geometry(v)
-        mass = v["m_s"] + 2 * v["m_u_front"] + 2 * v["m_u_rear"]
+        k = np.empty(vehicle_body.N_CONSTANTS)
+        k[vehicle_body.K_X:vehicle_body.K_X + 4], k[vehicle_body.K_Y:vehicle_body.K_Y + 4] = corner_geometry(v)
+        k[vehicle_body.K_FZ0:vehicle_body.K_FZ0 + 4] = static_loads(v)[1]
+        k[vehicle_body.K_Z0:vehicle_body.K_Z0 + 4] = (v["axle_z0_front"],) * 2 + (v["axle_z0_rear"],) * 2
+        k[vehicle_body.K_MASS] = mass = v["m_s"] + 2 * v["m_u_front"] + 2 * v["m_u_rear"]
+        k[vehicle_body.K_MOMENT] = v["m_s"] * v["h_cg"] / mass
+        k[vehicle_body.K_DRAG] = 0.5 * v["air_density"] * v["cd_area"]
+        for index, name in vehicle_body.PARAMETER_CONSTANTS:
+            k[index] = v[name]
         a, b = ride_matrices(v)
-        return {"x": tuple(xc.tolist()), "y": tuple(yc.tolist()), "fz0": tuple(static_loads(v)[1].tolist()),
-                "mass": mass,
-                "moment": v["m_s"] * v["h_cg"] / mass, "z0": (v["axle_z0_front"],) * 2 + (v["axle_z0_rear"],) * 2,
-                "acc_row": (a[7].copy(), b[7].copy()), "continuous": (a, b),
-                "drag": 0.5 * v["air_density"] * v["cd_area"]}
+        return k, np.concatenate([a[7], b[7]]), (a, b)
+
+    def _ride_step(self, step_size: float) -> np.ndarray:
+        """[Phi | Gamma] (14, 20) of the ride for ``step_size`` [s], cached per step size."""
+        ride = self._cache.get(step_size)
+        if ride is None:
+            if len(self._cache) > 64:
+                self._cache.clear()
+            ride = self._cache[step_size] = np.ascontiguousarray(np.hstack(discretise(*self._continuous, step_size)))
+        return ride
 
     def initial_state(self) -> np.ndarray:
         """Static equilibrium, at ``initial_speed`` straight ahead, wheels spinning at speed / rolling_radius; a path
         controller starts at the Ackermann steer."""
         v = self._values
         self._cache = {}                    # the parameters are fixed from here on
-        self._k = self._constants()
+        self._k, self._acc, self._continuous = self._constants()
         x = np.zeros(self.STATE_SHAPE)
         x[PLANAR] = [v["x0"] - v["a_front"], v["y0"], 0.0, v["initial_speed"], 0.0, 0.0]
         x[SPIN] = v["initial_speed"] / v["rolling_radius"]
@@ -353,99 +391,66 @@ class VehicleModel(QuarterCarModel):
             self._update_outputs()
         return status
 
-    def _check_inputs(self, current_time) -> str:
-        v = self._values
-        if math.isfinite(math.fsum(v[name] for name in self.INPUTS)):  # inputs are bounded: a sum of finite ones is
-            return ""                                                   # finite; else name the culprit
-        return super()._check_inputs(current_time)
+    def set_inputs(self, names, values) -> bool:
+        """As the quarter car's (a master's every-step fmi2SetReal), into the array of the Real variables."""
+        if self._mode != "stepping" or not self._input_names.issuperset(names):
+            return False
+        index = self._values.index
+        self._values.array[[index[name] for name in names]] = [float(value) for value in values]
+        return True
 
-    def _driver(self, t: float, x) -> tuple[float, list[float], list[float]]:
-        """(steering-wheel angle [rad], drive torques (4,), brake torques (4,)) [N.m] of driver + inputs at t."""
-        v = self._values
-        steer = v["steering_wheel_angle"] + x[DRIVER.start + 1]
-        steer += v["steer_step"] * min(max((t - v["steer_start"]) / v["steer_ramp"], 0.0), 1.0)
-        drive, brake = self._wheel("drive_torque"), self._wheel("brake_torque")
-        braking = min(max((t - v["brake_start"]) / v["brake_ramp"], 0.0), 1.0)
-        if v["driver_speed"] > 0 and braking == 0.0:
-            error = v["driver_speed"] + v["driver_acceleration"] * t - x[PLANAR.start + 3]
-            half = 0.5 * (v["driver_speed_gain"] * error + v["driver_speed_integral"] * x[DRIVER.start])
-            drive[0] += half
-            drive[1] += half
-        if braking > 0.0:
-            front, rear = braking * v["brake_torque_front"], braking * v["brake_torque_rear"]
-            brake = [brake[0] + front, brake[1] + front, brake[2] + rear, brake[3] + rear]
-        return steer, drive, brake
-
-    def _body_forces(self, steer_front: float) -> tuple[float, float, float]:
-        """(sum F_x, sum F_y) [N] in the body frame and the yaw moment [N.m] of the held tire loads."""
-        c, s = math.cos(steer_front), math.sin(steer_front)
-        fx_sum = fy_sum = mz = 0.0
-        for i, (fxw, fyw, mzw) in enumerate(zip(self._wheel("Fx"), self._wheel("Fy"), self._wheel("Mz"))):
-            fx, fy = (c * fxw - s * fyw, s * fxw + c * fyw) if i < 2 else (fxw, fyw)
-            fx_sum, fy_sum = fx_sum + fx, fy_sum + fy
-            mz += self._k["x"][i] * fy - self._k["y"][i] * fx + mzw
-        return fx_sum, fy_sum, mz
-
-    def _ride_input(self, fx: float, fy: float, u: float) -> np.ndarray:
-        """(F_z,i - F_z0,i, pitch moment -m_s h a_x, roll moment m_s h a_y) with a = (tire forces - drag) / m."""
-        k = self._k
-        return np.array([f - f0 for f, f0 in zip(self._wheel("Fz"), k["fz0"])]
-                        + [-k["moment"] * (fx - k["drag"] * u * abs(u)), k["moment"] * fy])
+    def set_real_inputs(self, positions, values) -> bool:
+        """Set the Real variables at ``positions`` (value references, an int array; the caller checked that they are
+        inputs) to ``values`` while stepping: True when done; False, and nothing set, when not stepping."""
+        if self._mode != "stepping":
+            return False
+        self._values.array[positions] = values
+        return True
 
     def advance(self, step_size: float) -> np.ndarray:
-        """The state after one communication step with the tire loads held (module docstring)."""
-        v, x0 = self._values, self._x
-        if step_size not in self._cache:
-            if len(self._cache) > 64:
-                self._cache.clear()
-            self._cache[step_size] = discretise(*self._k["continuous"], step_size)
-        phi, gamma = self._cache[step_size]
-        steer, drive, brake = self._driver(self.time, x0)
-        fx, fy, mz = self._body_forces(steer / v["steering_ratio"])
-        x = x0.copy()
-        x[RIDE] = phi @ x0[RIDE] + gamma @ self._ride_input(fx, fy, float(x0[PLANAR.start + 3]))
-        x[PLANAR] = rk4(lambda s: planar_rates(s, fx, fy, mz, v), x0[PLANAR].tolist(), step_size)
-        if v["spin_in_body"] > 0.5:
-            x[SPIN] = [spin_step(w, d, t, b, v["I_wheel"], step_size)
-                       for w, d, t, b in zip(x0[SPIN].tolist(), drive, self._wheel("My"), brake)]
-        else:                                  # the tires integrate their spin: the body mirrors it
-            x[SPIN] = self._wheel("omega")
-        if v["driver_speed"] > 0:
-            x[DRIVER.start] += step_size * (v["driver_speed"] + v["driver_acceleration"] * self.time - x0[PLANAR][3])
-        if v["path_curvature"] != 0.0:
-            curvature = x0[PLANAR][5] / max(abs(x0[PLANAR][3]), 1.0)
-            x[DRIVER.start + 1] += step_size * v["path_gain"] * (v["path_curvature"] - curvature)
+        """The state after one communication step with the tire loads held (module docstring); the outputs are not
+        touched (:meth:`do_step` runs the compiled step and the outputs in one call)."""
+        x = np.empty(self.STATE_SHAPE)
+        vehicle_body.advance(self._inputs, self._x, self._k, self._ride_step(float(step_size)), float(step_size),
+                             self.time, x)
         return x
 
+    def do_step(self, current_time, step_size) -> int:
+        """As the quarter car's (same checks, messages and error state), with the step and the outputs compiled."""
+        refused = self._refusal(current_time, step_size)
+        if refused is not None:
+            return refused
+        x = np.empty(self.STATE_SHAPE)
+        try:
+            h = float(step_size)
+            result = vehicle_body.body_step(self._inputs, self._x, self._k, self._ride_step(h), self._acc, h,
+                                            self.time, x, self._outputs)
+        except Exception as exc:  # a model failure is an error of the step, never an exception
+            return self._fail(f"doStep at t={current_time!r} s: {type(exc).__name__}: {exc}")
+        if result == vehicle_body.INPUT_NOT_FINITE:
+            return self._fail(super()._check_inputs(current_time))
+        if result != vehicle_body.STEP_OK:
+            return self._fail(f"doStep at t={current_time!r} s: the state became non-finite")
+        self._x = x
+        self.time = current_time + step_size
+        return OK
+
     def _update_outputs(self):
-        v = self._values
         if self._mode not in ("stepping", "failed"):
             # before stepping the outputs are the initial state's for the parameters set so far (the initial
             # unknowns a master reads in initialisation mode to start the tires in the same equilibrium)
             if self._check_parameters():
                 return
             self._x = self.initial_state()
-        k, x = self._k, self._x.tolist()
-        X, Y, psi, u, vy, r = x[PLANAR]
-        steer, drive, brake = self._driver(self.time, x)
-        delta = steer / v["steering_ratio"]
-        eps = v["brake_smoothing_speed"]
-        cd, sd, c, s = math.cos(delta), math.sin(delta), math.cos(psi), math.sin(psi)
-        camber = v["roll_camber"] * x[2]
-        for i, keys in enumerate(_WHEEL_OUT_KEYS):
-            xc, yc = k["x"][i], k["y"][i]
-            vx_w, vy_w = u - r * yc, vy + r * xc
-            if i < 2:
-                vx_w, vy_w = cd * vx_w + sd * vy_w, -sd * vx_w + cd * vy_w
-            v[keys[0]], v[keys[1]] = X + c * xc - s * yc, Y + s * xc + c * yc
-            v[keys[2]], v[keys[3]], v[keys[4]] = k["z0"][i] + x[3 + i], vx_w, vy_w
-            v[keys[5]], v[keys[6]], v[keys[7]] = camber, r, x[SPIN.start + i]
-            v[keys[10]] = psi + delta if i < 2 else psi              # heading: parallel steer (steering_ratio)
-            v[keys[8]] = drive[i] - brake[i] * min(max(v[keys[9]] / eps, -1.0), 1.0)
-        fx, fy, _mz = self._body_forces(delta)
-        row_a, row_b = k["acc_row"]
-        v.update({"x": X, "y": Y, "yaw": psi, "vx": u, "vy": vy, "r": r,
-                  "ax": (fx - k["drag"] * u * abs(u)) / k["mass"], "ay": fy / k["mass"],
-                  "heave": x[0], "pitch": x[1], "roll": x[2],
-                  "body_acc_z": float(row_a @ self._x[RIDE] + row_b @ self._ride_input(fx, fy, u)),
-                  "steer_angle": delta, "steering_wheel": steer})
+        vehicle_body.outputs(self._inputs, self._x, self._k, self._acc, self.time, self._outputs)
+
+    def set_state(self, state):
+        """As the quarter car's, into the array of the Real variables (a state of other parameters brings its own
+        constants)."""
+        values = self._values
+        super().set_state(state)
+        restored, self._values = self._values, values
+        for name, value in restored.items():
+            values[name] = value
+        if self._mode in ("stepping", "failed"):
+            self._k, self._acc, self._continuous = self._constants()

@@ -2,7 +2,8 @@
 
 The kernels (:mod:`~tire_fmu.physics.tread`, :mod:`~tire_fmu.physics.contact_newton`, :mod:`~tire_fmu.physics.contact`, the road sampling of :mod:`tire_fmu.roads.profiles`
 (tabulated and random roads, boxes and steps), the rigid ring and its longitudinal terms of :mod:`.rigid_ring`
-and :mod:`.longitudinal`, and the model's communication step of :mod:`.ring_step`) are compiled by numba on
+and :mod:`.longitudinal`, the model's communication step of :mod:`.ring_step`, and the vehicle body's step of
+:mod:`.vehicle_body`, which the Vehicle FMU embeds) are compiled by numba on
 first use with ``nogil=True`` (they run with the GIL released, so tire instances stepped from several threads run in
 parallel), ``cache=True`` and ``error_model="numpy"`` (IEEE results for 0/0 as in the numpy code they replaced,
 no exception branches in the loops).
@@ -43,7 +44,7 @@ import numba
 #: the files whose kernels call each other (relative to this folder); their joint hash keys the cache
 KERNEL_FILES = ("numerics/_jit.py", "roads/profiles.py", "physics/tread.py", "physics/contact_newton.py",
                 "physics/contact_kernel.py", "physics/longitudinal.py", "physics/friction.py", "physics/rigid_ring.py",
-                "physics/ring_step.py", "physics/out_of_plane.py")
+                "physics/ring_step.py", "physics/out_of_plane.py", "physics/vehicle_body.py")
 
 #: the package root: KERNEL_FILES are paths relative to it
 _ROOT = Path(__file__).resolve().parents[1]
