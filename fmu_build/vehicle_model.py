@@ -262,7 +262,8 @@ def discretise(a: np.ndarray, b: np.ndarray, h: float) -> tuple[np.ndarray, np.n
 REAL_NAMES = (*PARAMETERS, *INPUTS, *OUTPUTS)
 _N_PARAMETERS = len(PARAMETERS)
 _INPUTS = slice(_N_PARAMETERS, _N_PARAMETERS + len(INPUTS))
-_OUTPUTS = slice(_INPUTS.stop, len(REAL_NAMES))
+#: the outputs' positions in :data:`REAL_NAMES` (= their value references)
+OUTPUT_POSITIONS = _OUTPUTS = slice(_INPUTS.stop, len(REAL_NAMES))
 if (list(INPUTS) != ["steering_wheel_angle", *(f"{n}_{w}" for w in WHEELS for n in vehicle_body.WHEEL_INPUTS)]
         or list(OUTPUTS) != [*(f"{n}_{w}" for w in WHEELS for n in vehicle_body.WHEEL_OUTPUTS),
                              *vehicle_body.BODY_OUTPUTS, *(f"heading_{w}" for w in WHEELS)]):

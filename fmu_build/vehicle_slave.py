@@ -4,8 +4,9 @@
 Fast paths of the every-step calls (issue 23 item 4): the Real variables' value references are the positions in the
 model's array of Real values (:attr:`VehicleModel.real_array`), so fmi2SetReal of inputs while stepping is one
 numpy assignment (the index array of each value-reference tuple a master repeats is kept), and after a successful
-step :meth:`VehicleSlave.do_step_cached` hands the native layer every Real value, from which it serves fmi2GetReal
-without calling Python (``native/fmi2_python.c``, the values kept after a step).  Any other call takes the quarter
+step :meth:`VehicleSlave.do_step_cached` hands the native layer the outputs, from which it serves fmi2GetReal
+without calling Python, also after the next step's fmi2SetReal of inputs (``native/fmi2_python.c``, the values kept
+after a step, ``set_real_keeps_cache``).  Any other call takes the quarter
 car's general path (its checks and messages).
 
 The build embeds this file in ``Vehicle.fmu`` as ``<package>/fmu_slave.py`` with ``vehicle_model.py``,
@@ -21,7 +22,7 @@ import numpy as np
 
 from fmu_build import quarter_car_slave
 from fmu_build.quarter_car_model import OK, WARNING
-from fmu_build.vehicle_model import REAL_NAMES, VehicleModel
+from fmu_build.vehicle_model import OUTPUT_POSITIONS, REAL_NAMES, VehicleModel
 
 
 def variable_table() -> list:
@@ -45,8 +46,12 @@ class VehicleSlave(quarter_car_slave.QuarterCarSlave):
         if [v.name for v in self.variables if v.type == "Real"] != list(REAL_NAMES) or any(
                 v.type == "Real" for v in self.variables[len(REAL_NAMES):]):
             raise RuntimeError("the body's Real value references are not the positions of its Real array")
-        #: every Real variable's value reference: the native layer keeps their values after each successful step
-        self.cached_real_refs = tuple(range(len(REAL_NAMES)))
+        #: the outputs' value references: the native layer keeps their values after each successful step and serves
+        #: fmi2GetReal of them without calling Python; while stepping only inputs can be set (a parameter is fixed),
+        #: so an fmi2SetReal changes none of them and the values stay valid across it (the master sets the body's
+        #: tire loads before it reads the body's outputs)
+        self.cached_real_refs = tuple(range(OUTPUT_POSITIONS.start, OUTPUT_POSITIONS.stop))
+        self.set_real_keeps_cache = True
         inputs = {vr for vr, var in enumerate(self.variables) if var.causality == "input"}
         self._is_input = np.array([vr in inputs for vr in range(len(REAL_NAMES))])
         # value-reference tuple -> int array of its positions, or None (not all Real, or for setting not all inputs)
@@ -88,7 +93,7 @@ class VehicleSlave(quarter_car_slave.QuarterCarSlave):
         """:meth:`do_step`, and after a successful step the values of :attr:`cached_real_refs` (what
         :meth:`get_real` of them would return until the next call into the slave): ``(status, values)``."""
         status = self.model.do_step(current_time, step_size)
-        return status, (self.model.real_array.tolist() if status <= WARNING else ())
+        return status, (self.model.real_array[OUTPUT_POSITIONS].tolist() if status <= WARNING else ())
 
 
 def create_slave(instance_name: str, resources: str, config: dict, logging_on: bool) -> Any:

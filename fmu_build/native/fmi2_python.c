@@ -26,6 +26,8 @@
  *   setup_experiment(start, stop_or_None, tolerance_or_None) -> int
  *   enter_initialization_mode() / exit_initialization_mode() / terminate() / reset() -> int
  *   do_step(t, h, no_set_prior_state) -> int (never fmi2Discard)
+ *   optional: do_step_cached(t, h, no_set_prior_state) -> (int, values) with cached_real_refs (the values kept
+ *   after a step, see Instance.cache), and set_real_keeps_cache (true: fmi2SetReal changes none of them)
  *   get_fmu_state(mode, last_time) -> (int, snapshot);  set_fmu_state(snapshot) -> (int, mode, last_time)
  *   serialize_fmu_state(snapshot) -> (int, bytes);  deserialize_fmu_state(bytes) -> (int, snapshot)
  *   messages: a list of (status, category or None, text) the layer drains after every call.
@@ -236,6 +238,9 @@ typedef struct {
     double *cache;
     size_t n_cache;
     int cache_valid;
+    int set_real_keeps_cache;                /* the slave's set_real_keeps_cache: a successful fmi2SetReal changes no
+                                              * cached value (the body: only inputs are set while stepping, and they
+                                              * are not cached), so the cache stays valid across it */
     PyObject *strings;                       /* keeps the strings of the last fmi2GetString alive */
     char last_error[1024];                   /* the last fmi2Error message before the error state, for refusals */
     int refusals;                            /* fmi2DoStep calls refused in the error state since it was entered */
@@ -573,6 +578,9 @@ static void setup_cache(Instance *in) {
         in->n_slots = max_vr + 1, in->n_cache = (size_t)n;
         in->do_step_cached = m;
         m = NULL;
+        PyObject *keeps = py.PyObject_GetAttrString(in->slave, "set_real_keeps_cache");
+        in->set_real_keeps_cache = keeps ? py.PyObject_IsTrue(keeps) == 1 : 0;
+        decref(keeps);
     } else {
         free(in->slot); free(in->cache);
         in->slot = NULL, in->cache = NULL;
@@ -979,6 +987,7 @@ static fmi2Status set_values(Instance *in, const char *fn, const char *method, V
         }
         py.PyTuple_SetItem(vals, (Py_ssize_t)i, o);
     }
+    int valid = in->cache_valid;
     PyObject *r = call(in, type == T_REAL ? in->set_real : NULL, method, tuple_of(2, vr_tuple(vr, nvr), vals));
     fmi2Status s;
     if (!r) {
@@ -989,6 +998,7 @@ static fmi2Status set_values(Instance *in, const char *fn, const char *method, V
         drain(in);
         if (s == fmi2Fatal) in->state = S_FATAL;
         /* fmi2Error here is a caller error (unknown reference, wrong type, an output): nothing was changed. */
+        if (type == T_REAL && s <= fmi2Warning && in->set_real_keeps_cache) in->cache_valid = valid;
     }
     py.PyGILState_Release(g);
     prof_end(&pc, nvr, 0);

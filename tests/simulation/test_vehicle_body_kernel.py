@@ -15,7 +15,7 @@ import math
 import numpy as np
 import pytest
 
-from fmu_build.vehicle_model import (INPUTS, OK, OUTPUTS, RIDE, SPIN, DRIVER, PLANAR, WHEELS, VehicleModel,
+from fmu_build.vehicle_model import (INPUTS, OK, OUTPUTS, REAL_NAMES, RIDE, SPIN, DRIVER, PLANAR, WHEELS, VehicleModel,
                                      corner_geometry, discretise, ride_matrices, static_loads)
 from fmu_build.vehicle_slave import VehicleSlave
 
@@ -210,11 +210,16 @@ def test_fast_set_and_get_equal_the_general_path():
     assert fast._positions(vrs, True) is not None          # the tuple took the fast path
     for vr, value in zip(vrs, values):                                   # the general path, one by one (a list)
         assert general.set_real([vr], [value]) == OK
-    every = tuple(range(len(fast.cached_real_refs)))
+    every = tuple(range(len(REAL_NAMES)))
     assert fast.get_real(every) == general.get_real(list(every))
     status, cached = fast.do_step_cached(0.0, 1e-3, False)
     assert status == OK and general.do_step(0.0, 1e-3, False) == OK
-    assert cached == general.get_real(list(every))[1] == fast.get_real(every)[1]
+    assert fast.get_real(every) == general.get_real(list(every))
+    # the native layer keeps the outputs (and keeps them across an fmi2SetReal: only inputs can be set now)
+    assert [fast.variables[vr].causality for vr in fast.cached_real_refs] == ["output"] * len(OUTPUTS)
+    assert cached == general.get_real(list(fast.cached_real_refs))[1]
+    assert fast.set_real(vrs, values[::-1]) == OK and fast.set_real((0,), (1.0,)) == 1   # a parameter: ignored
+    assert fast.get_real(fast.cached_real_refs)[1] == cached and fast.set_real_keeps_cache
 
 
 def test_fast_set_of_an_output_is_refused_with_a_message():
