@@ -12,7 +12,7 @@ Both FMUs are assembled here the same way (:func:`build_fmu`, :data:`MODELS`):
   as ``fmu_slave.py``) and the state format (``fmu_state.py``), their absolute imports made relative;
   ``resources/fmu_bootstrap.py`` and ``resources/fmu_runtime.json`` (GUID, package, host requirements, and for
   TireRing the parameter set);
-- TireRing only: ``resources/numba_cache/<digest>/``, the numba compile cache of that renamed package, compiled
+- TireRing and Vehicle: ``resources/numba_cache/<digest>/``, the numba compile cache of that renamed package, compiled
   here by :mod:`fmu_build.warm_kernels` (every kernel specialisation a master can reach), which the bootstrap
   copies into the user's cache on first use, so that a fresh process on a host like the build machine compiles
   nothing (:func:`_carried_compile_cache`); the quarter car has no kernels;
@@ -98,14 +98,13 @@ MODELS = {
                             (HERE / "quarter_car_model.py", HERE / "fmu_state.py"), (), "quarter_car",
                             ("numpy>=1.24", "scipy>=1.10"), kernels=False),
     # the vehicle body (issue 23): the quarter car's slave and model classes, subclassed; its step is the numba kernel
-    # of tire_fmu/physics/vehicle_body.py, compiled at first use into the content-keyed cache (numerics/_jit.py: the
-    # key covers every kernel file, so the FMU embeds the roads and the physics too) -- the FMU carries no compile
-    # cache (its warm-up, fmu_build/warm_kernels.py, drives a tire); one small kernel, about 3 s once per build
+    # of tire_fmu/physics/vehicle_body.py (item 4), in the content-keyed cache of numerics/_jit.py, whose key covers
+    # every kernel file: the FMU embeds the roads and the physics too; it carries the compiled body step
     "Vehicle": ModelSpec(HERE / "vehicle_description.py", HERE / "vehicle_slave.py",
                          (HERE / "vehicle_model.py", HERE / "quarter_car_slave.py", HERE / "quarter_car_model.py",
                           HERE / "fmu_state.py"),
                          (("tire_fmu", ("__init__.py", "interface.py", "parameters", "numerics", "roads", "physics")),),
-                         "vehicle", HOST_REQUIREMENTS, kernels=False),
+                         "vehicle", HOST_REQUIREMENTS, kernels=True),
 }
 
 #: Files of embedded packages that belong in the FMU (code and package data only).
@@ -231,7 +230,8 @@ def _carried_compile_cache(entries: dict[str, bytes], runtime: dict, quiet: bool
             env = {k: v for k, v in os.environ.items() if k not in ("NUMBA_DISABLE_JIT", "NUMBA_CACHE_DIR")}
             env.update(TIRE_FMU_NUMBA_CACHE=str(out), PYTHONHASHSEED="0")
             if not quiet:
-                print(f"[build] TireRing: compiling the kernels of {runtime['package']} for the FMU's compile cache "
+                print(f"[build] {runtime['model_identifier']}: compiling the kernels of {runtime['package']} for the "
+                      "FMU's compile cache "
                       "(once per source version and host: about a minute)", file=sys.stderr)
             try:
                 proc = subprocess.run([sys.executable, str(WARM_KERNELS), str(work / "resources")], cwd=work,
@@ -243,7 +243,7 @@ def _carried_compile_cache(entries: dict[str, bytes], runtime: dict, quiet: bool
                                  f"(exit {proc.returncode}):\n{proc.stderr[-4000:]}")
             report = json.loads(proc.stdout.strip().splitlines()[-1])
             if not report.get("annotations_left_out") and not quiet:
-                print("[build] TireRing: this numba's cache files keep their type annotations (paths, addresses): "
+                print(f"[build] {runtime['model_identifier']}: this numba's cache files keep their type annotations (paths, addresses): "
                       "two builds will not give identical bytes", file=sys.stderr)
             try:                                    # publish complete or not at all (concurrent builders)
                 os.rename(out, store)

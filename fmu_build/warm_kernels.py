@@ -1,4 +1,5 @@
-"""Compile the FMU's kernels at build time, in the FMU's own renamed package (run by :mod:`fmu_build.build`).
+"""Compile the FMU's kernels at build time, in the FMU's own renamed package (run by :mod:`fmu_build.build`; TireRing,
+and the Vehicle FMU with :data:`VEHICLE_SCENARIOS`).
 
 Usage: ``python warm_kernels.py RESOURCES`` in a subprocess whose ``TIRE_FMU_NUMBA_CACHE`` is the (empty) folder
 the compiled kernels go to.  ``RESOURCES`` is the staged ``resources/`` folder of the FMU being built: its
@@ -79,6 +80,11 @@ SCENARIOS = (
      lambda k: {"spin_speed": 25.0 + 0.01 * k}),
 )
 
+#: the Vehicle FMU's warm-up (issue 23 item 4): its kernels are the body's step (tire_fmu/physics/vehicle_body.py), one
+#: route whatever the driver or the spin does (those are values, not argument types): initialisation (the outputs)
+#: and steps with the speed controller on
+VEHICLE_SCENARIOS = (("body", {}, {"driver_speed": 16.0}, {}, 20, 1e-3, None),)
+
 #: the grid road of the warm-up [m]: first row a corner cell then y, each further row x then z per y (a 1 cm bump
 #: 0.32 .. 0.38 m ahead at y >= 0.3 m, ramping up from y = 0.2 m; level elsewhere).  warm() writes it to a temporary
 #: file: its path is data read at initialisation, in no compiled code, so the cache bytes do not depend on it
@@ -149,17 +155,18 @@ def warm(resources: str) -> dict:
     grid = os.path.join(grid_dir, "grid.csv")
     with open(grid, "w", encoding="utf-8") as fh:
         fh.write(_GRID_CSV)
+    scenarios = VEHICLE_SCENARIOS if config.get("model_identifier") == "Vehicle" else SCENARIOS
     try:
-        _drive(slave, vr, check, grid)
+        _drive(slave, vr, check, grid, scenarios)
     finally:
         shutil.rmtree(grid_dir, ignore_errors=True)
-    return {"scenarios": [s[0] for s in SCENARIOS], "specialisations": _specialisations(config["package"]),
+    return {"scenarios": [s[0] for s in scenarios], "specialisations": _specialisations(config["package"]),
             "annotations_left_out": blank}
 
 
-def _drive(slave, vr: dict, check, grid: str) -> None:
-    """Run every scenario of :data:`SCENARIOS` on one slave (``{grid}`` in a string: the grid CSV's path)."""
-    for name, strings, reals, start, steps, dt, inputs in SCENARIOS:
+def _drive(slave, vr: dict, check, grid: str, scenarios=SCENARIOS) -> None:
+    """Run every scenario of ``scenarios`` on one slave (``{grid}`` in a string: the grid CSV's path)."""
+    for name, strings, reals, start, steps, dt, inputs in scenarios:
         check(slave.reset(), f"{name}: reset")
         check(slave.setup_experiment(0.0, None, None), f"{name}: setup")
         check(slave.enter_initialization_mode(), f"{name}: enter initialisation")

@@ -251,3 +251,52 @@ def test_a_restored_state_restores_the_array_and_the_constants():
     for _ in range(20):
         assert other.do_step(other.time, 1e-3) == OK
     assert [other.get(name) for name in OUTPUTS] == after
+
+
+# ---- the Vehicle FMU carries the compiled step ------------------------------------------------------------------
+FRESH = r"""
+import json, os, sys, tempfile
+from fmpy import extract, read_model_description
+from fmpy.fmi2 import FMU2Slave
+import numba.core.registry as registry
+md = read_model_description(sys.argv[1])
+unzip = str(extract(sys.argv[1], unzipdir=tempfile.mkdtemp()))
+vr = {v.name: v.valueReference for v in md.modelVariables}
+fmu = FMU2Slave(guid=md.guid, unzipDirectory=unzip, modelIdentifier="Vehicle", instanceName="fresh")
+fmu.instantiate()
+fmu.setupExperiment(startTime=0.0)
+fmu.enterInitializationMode()
+fmu.exitInitializationMode()
+for k in range(5):
+    fmu.doStep(currentCommunicationPoint=k * 1e-3, communicationStepSize=1e-3)
+z = fmu.getReal([vr["axle_z_fl"]])[0]
+package = json.load(open(os.path.join(unzip, "resources", "fmu_runtime.json")))["package"]
+ds = {id(o): o for n, m in list(sys.modules.items()) if n.startswith(package + ".")
+      for o in vars(m).values() if isinstance(o, registry.CPUDispatcher)}.values()
+fmu.terminate()
+fmu.freeInstance()
+print(json.dumps({"axle_z_fl": z, "hits": sum(sum(d.stats.cache_hits.values()) for d in ds),
+                  "misses": sum(sum(d.stats.cache_misses.values()) for d in ds)}))
+"""
+
+
+def test_a_fresh_process_loads_the_carried_body_step(tmp_path):
+    """As TireRing's (tests/simulation/test_fmu_build.py): Vehicle.fmu carries its compiled step
+    (fmu_build/warm_kernels.py, VEHICLE_SCENARIOS) and a process with empty caches loads it, compiling nothing
+    (measured: about 2.5 s of compilation without the carried cache)."""
+    import json
+    import os
+    import subprocess
+    import sys
+
+    from tire_fmu.simulation.fmu_cache import ensure_fmu
+
+    env = {k: v for k, v in os.environ.items() if k not in ("TIRE_FMU_NUMBA_CACHE", "NUMBA_DISABLE_JIT")}
+    env.update(HOME=str(tmp_path / "home"), XDG_CACHE_HOME=str(tmp_path / "xdg"),
+               TIRE_FMU_CACHE=str(tmp_path / "cache"))
+    p = subprocess.run([sys.executable, "-c", FRESH, str(ensure_fmu("Vehicle"))], env=env, capture_output=True,
+                       text=True, timeout=600)
+    assert p.returncode == 0, p.stderr[-3000:]
+    out = json.loads(p.stdout.strip().splitlines()[-1])
+    assert out["misses"] == 0 and out["hits"] >= 2, out       # the outputs and the step kernels, loaded
+    assert 0.25 < out["axle_z_fl"] < 0.35, out
