@@ -260,10 +260,9 @@ def discretise(a: np.ndarray, b: np.ndarray, h: float) -> tuple[np.ndarray, np.n
 
 #: the Real variables in value-reference order (parameters, inputs, outputs: the order of the slave's variable table)
 REAL_NAMES = (*PARAMETERS, *INPUTS, *OUTPUTS)
-_N_PARAMETERS = len(PARAMETERS)
-_INPUTS = slice(_N_PARAMETERS, _N_PARAMETERS + len(INPUTS))
-#: the outputs' positions in :data:`REAL_NAMES` (= their value references)
-OUTPUT_POSITIONS = _OUTPUTS = slice(_INPUTS.stop, len(REAL_NAMES))
+#: the inputs' and the outputs' positions in :data:`REAL_NAMES` (= their value references)
+INPUT_POSITIONS = slice(len(PARAMETERS), len(PARAMETERS) + len(INPUTS))
+OUTPUT_POSITIONS = slice(INPUT_POSITIONS.stop, len(REAL_NAMES))
 if (list(INPUTS) != ["steering_wheel_angle", *(f"{n}_{w}" for w in WHEELS for n in vehicle_body.WHEEL_INPUTS)]
         or list(OUTPUTS) != [*(f"{n}_{w}" for w in WHEELS for n in vehicle_body.WHEEL_OUTPUTS),
                              *vehicle_body.BODY_OUTPUTS, *(f"heading_{w}" for w in WHEELS)]):
@@ -321,7 +320,8 @@ class VehicleModel(QuarterCarModel):
 
     def _new_values(self) -> RealValues:
         values = RealValues()
-        self._inputs, self._outputs = values.array[_INPUTS], values.array[_OUTPUTS]   # views, fixed for its life
+        # views of the array the compiled step reads and writes: the array lives as long as the instance
+        self._inputs, self._outputs = values.array[INPUT_POSITIONS], values.array[OUTPUT_POSITIONS]
         return values
 
     @property

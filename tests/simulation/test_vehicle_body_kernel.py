@@ -129,8 +129,8 @@ class _Reference:
                                                                            / v["brake_smoothing_speed"], -1.0), 1.0)})
         fx, fy, _mz = self.body_forces(delta)
         acc = float(self.a[7] @ x_array[RIDE] + self.b[7] @ self.ride_input(fx, fy, u))
-        out.update({"x": X, "y": Y, "yaw": psi, "vx": u, "vy": vy, "r": r, "ax": (fx - self.drag * u * abs(u)) / self.mass,
-                    "ay": fy / self.mass, "heave": x[0], "pitch": x[1], "roll": x[2], "body_acc_z": acc,
+        out.update({"x": X, "y": Y, "yaw": psi, "vx": u, "vy": vy, "r": r,
+                    "ax": (fx - self.drag * u * abs(u)) / self.mass, "ay": fy / self.mass, "heave": x[0], "pitch": x[1], "roll": x[2], "body_acc_z": acc,
                     "steer_angle": delta, "steering_wheel": steer})
         return out
 
