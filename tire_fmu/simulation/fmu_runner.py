@@ -9,6 +9,7 @@ kernels release the GIL (the Python around them holds it); :mod:`tire_fmu.simula
 
 from __future__ import annotations
 
+import ctypes
 from ctypes import byref
 import shutil
 import tempfile
@@ -116,6 +117,36 @@ class FmuRunner(Runner):
             if int(exc.status) >= 4:
                 self.fatal = True
             raise RunError(function, int(exc.status), time, self.messages) from None
+
+    def c_function(self, function: str) -> Callable[..., int]:
+        """The FMU's own C function ``function`` (e.g. ``"fmi2DoStep"``) for a master's hot loop: a call returns the
+        fmi2Status, which the caller hands to :meth:`check`, and takes ctypes instances of the FMI types only
+        (``c_void_p`` component, ``c_double``, ``c_size_t``, ``c_int``, arrays or ``c_void_p`` addresses): no
+        argument conversion (ctypes' argtypes), no fmpy wrapper (FMU2Slave's method, ``_FMU._call``: an optional
+        call log, then the status check).  Measured on a cached fmi2GetReal, 0.33 us a call against 0.77 us through
+        fmpy's ctypes function and ~1.5 us through :meth:`_call` (issue 23).  With an ``fmi_call_logger`` the
+        wrapper is kept, so every call is still logged."""
+        from fmpy.fmi1 import FMICallException
+
+        if self.fmu.fmiCallLogger is None:
+            # the C function fmpy's _call calls (fmpy 0.3.x), its address under a prototype without argtypes
+            address = ctypes.cast(self.fmu._functions[function], ctypes.c_void_p).value
+            return ctypes.CFUNCTYPE(ctypes.c_int)(address)
+
+        def logged(*args):
+            try:
+                return self.fmu._call(function, *args)
+            except FMICallException as exc:
+                return int(exc.status)
+        return logged
+
+    def check(self, function: str, status: int, time: float | None = None) -> None:
+        """Raise :class:`RunError` (the FMU's last message) for a status worse than fmi2Warning, as fmpy's check
+        and :meth:`_call` do; fmi2Fatal marks the instance unusable."""
+        if status > 1:
+            if status >= 4:
+                self.fatal = True
+            raise RunError(function, int(status), time, self.messages)
 
     def set(self, values: Mapping[str, Any]) -> None:
         """Set variables by name (type from the model description; String, Integer, Boolean or Real)."""

@@ -21,6 +21,7 @@ algorithms; ``gauss_seidel``: in document order, body first, so the tires see th
 
 from __future__ import annotations
 
+import ctypes
 import threading
 import time
 from pathlib import Path
@@ -197,7 +198,7 @@ class ProjectMaster:
         self._pool = _StepPool(self.runners, self.groups) if len(self.groups) > 1 else None
 
     def _exchange(self, names: Sequence[str]) -> None:
-        self._exchange_plan(names)
+        _run_calls(self._exchange_plan.program(names))
 
     def initialise(self) -> float:
         """Parameters, initialisation mode, two passes of the exchange (outputs computed in initialisation mode
@@ -221,34 +222,46 @@ class ProjectMaster:
         for item in record:
             comp, var = item.split(".", 1)
             rec_vr[comp].append(self.runners[comp].var(var).vr)
-        reads = [_RealRead(self.runners[name], vrs) for name, vrs in rec_vr.items() if vrs]
+        # the record: per component one fmi2GetReal into its part of one row buffer, copied into the data row
+        row = (_REAL * max(len(record), 1))()
+        reads, offset = [], 0
+        for name, vrs in rec_vr.items():
+            if vrs:
+                reads.append(_real_call(self.runners[name], "fmi2GetReal", vrs, row, offset))
+                offset += len(vrs)
+        row_view = np.ctypeslib.as_array(row)[:len(record)]
         data = np.empty((n + 1, len(record)))
-        data[0] = self._record(reads)
+        _run_calls(reads)
+        data[0] = row_view
         t0 = time.perf_counter()
-        for k in range(n):
-            t = self.system.start_time + k * dt
-            if self._pool is not None:
-                self._pool.step(t, dt)
-                self._exchange(self.order)
-            elif self.coupling == "jacobi":
-                for name in self.order:
-                    self.runners[name]._call("fmi2DoStep", self.runners[name].fmu.doStep, t, dt, True, time=t)
-                self._exchange(self.order)
-            else:
-                for name in self.order:
-                    self._exchange([name])
-                    self.runners[name]._call("fmi2DoStep", self.runners[name].fmu.doStep, t, dt, True, time=t)
-            data[k + 1] = self._record(reads)
+        self._step_loop(n, dt, data, reads, row_view)
         stepping = time.perf_counter() - t0
         out = {item: data[:, i] for i, item in enumerate(record)}
         out.update(time=self.system.start_time + np.arange(n + 1) * dt, stepping_s=stepping,
                    initialise_s=initialise_s, instantiate_s=self.instantiate_s)
         return out
 
-    @staticmethod
-    def _record(reads: Sequence["_RealRead"]) -> np.ndarray:
-        """The recorded values of this communication point, component by component in :attr:`order`, as one row."""
-        return np.concatenate([read() for read in reads]) if reads else np.empty(0)
+    def _step_loop(self, n: int, dt: float, data: np.ndarray, reads: list, row_view: np.ndarray) -> None:
+        """The ``n`` communication steps of :meth:`run`; row k + 1 of ``data`` gets the recorded values (``reads``
+        into the buffer under ``row_view``) after step k.  Every FMI call is a prebuilt ctypes call (_run_calls)."""
+        exchange = self._exchange_plan.program(self.order)
+        steps = [_do_step_call(self.runners[name]) for name in self.order]
+        per_name = [(self._exchange_plan.program([name]), [step]) for name, step in zip(self.order, steps)]
+        start = self.system.start_time
+        for k in range(n):
+            t = start + k * dt
+            if self._pool is not None:
+                self._pool.step(t, dt)
+                _run_calls(exchange)
+            elif self.coupling == "jacobi":
+                _do_steps(steps, t, dt)
+                _run_calls(exchange)
+            else:
+                for calls, step in per_name:
+                    _run_calls(calls)
+                    _do_steps(step, t, dt)
+            _run_calls(reads)
+            data[k + 1] = row_view
 
     def close(self) -> None:
         if self._pool is not None:
@@ -258,69 +271,104 @@ class ProjectMaster:
             runner.close()
 
 
-class _RealRead:
-    """One fmi2GetReal of fixed value references of one FMU into a buffer built once (fmpy's getReal builds its
-    arrays at every call); calling it reads them and returns the buffer (a ctypes array of fmi2Real); a failed
-    call raises the runner's RunError."""
+_REAL = ctypes.c_double          # fmi2Real
+_VR = ctypes.c_uint              # fmi2ValueReference
 
-    def __init__(self, runner, vrs: Sequence[int]):
-        from fmpy.fmi2 import fmi2Real, fmi2ValueReference
 
-        self.runner, self.n = runner, len(vrs)
-        self.vr = (fmi2ValueReference * self.n)(*vrs)
-        self.buf = (fmi2Real * self.n)()
+def _real_call(runner, function: str, vrs: Sequence[int], buf, offset: int) -> tuple:
+    """One prebuilt fmi2GetReal / fmi2SetReal (``function``) of the value references ``vrs`` of one FMU, on the
+    values at ``offset`` in the ctypes fmi2Real array ``buf`` (kept alive by the call): the FMU's C function
+    (FmuRunner.c_function) and its ctypes arguments, for :func:`_run_calls` (fmpy's getReal / setReal build their
+    arrays at every call and convert every argument)."""
+    address = ctypes.c_void_p(ctypes.addressof(buf) + offset * ctypes.sizeof(_REAL))
+    args = (ctypes.c_void_p(runner.fmu.component), (_VR * len(vrs))(*vrs), ctypes.c_size_t(len(vrs)), address)
+    return runner.c_function(function), args, runner, function, None, buf
 
-    def __call__(self):
-        r = self.runner
-        r._call("fmi2GetReal", r.fmu.fmi2GetReal, r.fmu.component, self.vr, self.n, self.buf)
-        return self.buf
+
+def _run_calls(calls: Sequence[tuple]) -> None:
+    """Make prebuilt FMI calls (:func:`_real_call`) in order; a call's ``gather`` (source view, indices, destination
+    view), if any, is copied first (np.take: the values, not converted).  A status worse than fmi2Warning raises the
+    runner's RunError with the FMU's last message, as FmuRunner._call."""
+    for fn, args, runner, function, gather, _buf in calls:
+        if gather is not None:
+            np.take(gather[0], gather[1], out=gather[2])
+        status = fn(*args)
+        if status > 1:
+            runner.check(function, status)
+
+
+def _do_step_call(runner) -> tuple:
+    """fmi2DoStep of one FMU as (C function, component, t, dt, noSetFMUStatePriorToCurrentPoint = fmi2True, runner),
+    the arguments ctypes instances, for :func:`_do_steps`."""
+    return (runner.c_function("fmi2DoStep"), ctypes.c_void_p(runner.fmu.component), ctypes.c_double(),
+            ctypes.c_double(), ctypes.c_int(1), runner)
+
+
+def _do_steps(steps: Sequence[tuple], t: float, dt: float) -> None:
+    """fmi2DoStep(t [s], dt [s]) of each of ``steps`` (:func:`_do_step_call`) in order; a status worse than
+    fmi2Warning raises the runner's RunError (time t).  An FMU's step is always made from the same thread."""
+    for fn, comp, t_arg, dt_arg, no_set, runner in steps:
+        t_arg.value, dt_arg.value = t, dt
+        status = fn(comp, t_arg, dt_arg, no_set)
+        if status > 1:
+            runner.check("fmi2DoStep", status, t)
 
 
 class _Exchange:
     """The Real connections of a system as fixed fmi2GetReal / fmi2SetReal calls: per source FMU one read of every
-    output any destination takes (value references and buffer built once), per destination one write of all its
-    connected inputs, gathered from the sources' buffers; the values are copied, not converted (the sequential
-    link-by-link exchange's values, bit for bit).  A failed call raises the runner's RunError."""
+    output any destination takes, into its part of one buffer of all sources' values; per destination one write of
+    all its connected inputs, straight from that buffer where they lie there in a contiguous run in input order
+    (the vehicle's every link), else gathered into its own buffer; the values are copied, not converted (the
+    sequential link-by-link exchange's values, bit for bit).  A failed call raises the runner's RunError."""
 
     def __init__(self, runners: Mapping[str, Any], links: Mapping[str, list[tuple[str, list[int], list[int]]]]):
-        from fmpy.fmi2 import fmi2Real, fmi2ValueReference
-
-        self.runners = runners
         outputs: dict[str, list[int]] = {}
         for dst_links in links.values():
             for src, svr, _dvr in dst_links:
                 known = outputs.setdefault(src, [])
                 known.extend(vr for vr in svr if vr not in known)
-        self.sources = {src: _RealRead(runners[src], vrs) for src, vrs in outputs.items()}
-        self.plans = {}
+        size = sum(len(vrs) for vrs in outputs.values())
+        self.values = (_REAL * max(size, 1))()
+        view = np.ctypeslib.as_array(self.values)
+        self.reads, offset, pos = {}, {}, 0
+        for src, vrs in outputs.items():
+            offset[src] = pos
+            self.reads[src] = _real_call(runners[src], "fmi2GetReal", vrs, self.values, pos)
+            pos += len(vrs)
+        self.writes, self.sources = {}, {}
         for dst, dst_links in links.items():
             dvrs = [vr for _src, _svr, dvr in dst_links for vr in dvr]
             if not dvrs:
                 continue
-            gather = [(src, outputs[src].index(vr)) for src, svr, _dvr in dst_links for vr in svr]
-            self.plans[dst] = ((fmi2ValueReference * len(dvrs))(*dvrs), len(dvrs), (fmi2Real * len(dvrs))(),
-                               gather, sorted({src for src, _svr, _dvr in dst_links}))
+            idx = np.array([offset[src] + outputs[src].index(vr) for src, svr, _dvr in dst_links for vr in svr])
+            if np.all(np.diff(idx) == 1):
+                self.writes[dst] = _real_call(runners[dst], "fmi2SetReal", dvrs, self.values, int(idx[0]))
+            else:
+                buf = (_REAL * len(dvrs))()
+                fn, args, runner, function, _gather, _buf = _real_call(runners[dst], "fmi2SetReal", dvrs, buf, 0)
+                self.writes[dst] = (fn, args, runner, function, (view, idx, np.ctypeslib.as_array(buf)), buf)
+            self.sources[dst] = sorted({src for src, _svr, _dvr in dst_links})
+        self._programs: dict[tuple[str, ...], list[tuple]] = {}
 
-    def __call__(self, names: Sequence[str]) -> None:
-        """Update the inputs of the components ``names``, in that order, from their sources' present outputs: a
-        source is read when a destination first needs it and again after it was itself set in this call (in
-        initialisation mode a component's outputs follow its inputs), so each destination sees what a read just
-        before its write would give, as link by link."""
-        fresh: set[str] = set()
-        for name in names:
-            plan = self.plans.get(name)
-            if plan is None:
-                continue
-            vr, n, buf, gather, srcs = plan
-            for src in srcs:
-                if src not in fresh:
-                    self.sources[src]()
-                    fresh.add(src)
-            for i, (src, k) in enumerate(gather):
-                buf[i] = self.sources[src].buf[k]
-            r = self.runners[name]
-            r._call("fmi2SetReal", r.fmu.fmi2SetReal, r.fmu.component, vr, n, buf)
-            fresh.discard(name)
+    def program(self, names: Sequence[str]) -> list[tuple]:
+        """The calls (for :func:`_run_calls`) that update the inputs of the components ``names``, in that order,
+        from their sources' present outputs: a source is read when a destination first needs it and again after it
+        was itself set (in initialisation mode a component's outputs follow its inputs), so each destination sees
+        what a read just before its write would give, as link by link.  Built once per ``names``."""
+        key = tuple(names)
+        if key not in self._programs:
+            calls, fresh = [], set()
+            for name in names:
+                if name not in self.writes:
+                    continue
+                for src in self.sources[name]:
+                    if src not in fresh:
+                        calls.append(self.reads[src])
+                        fresh.add(src)
+                calls.append(self.writes[name])
+                fresh.discard(name)
+            self._programs[key] = calls
+        return self._programs[key]
 
 
 def step_groups(order: Sequence[str], threads: int) -> list[list[str]]:
@@ -342,6 +390,7 @@ class _StepPool:
 
     def __init__(self, runners: Mapping[str, Any], groups: list[list[str]]):
         self.runners, self.groups = runners, groups
+        self._steps = [[_do_step_call(runners[name]) for name in group] for group in groups]
         self._start = threading.Barrier(len(groups))
         self._end = threading.Barrier(len(groups))
         self._t = self._dt = 0.0
@@ -355,9 +404,7 @@ class _StepPool:
     def _step_group(self, k: int) -> None:
         t, dt = self._t, self._dt
         try:
-            for name in self.groups[k]:
-                r = self.runners[name]
-                r._call("fmi2DoStep", r.fmu.doStep, t, dt, True, time=t)
+            _do_steps(self._steps[k], t, dt)
         except BaseException as exc:          # reported by step() in the calling thread
             self._errors.append((k, exc))
 
