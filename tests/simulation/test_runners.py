@@ -108,3 +108,38 @@ def test_generic_master_fmpy_simulate_fmu(tire_fmu_path):
     assert len(res) == 21
     np.testing.assert_allclose(res["Fz"], ref["Fz"], rtol=1e-9)
     np.testing.assert_allclose(res["omega"], ref["omega"], rtol=1e-9)
+
+
+def test_c_function_returns_the_status_and_check_raises_with_the_message(tire_fmu_path):
+    """FmuRunner.c_function, the project master's hot-loop call (issue 23): the FMU's C function on ctypes
+    arguments returns the fmi2Status and reads the same value as fmpy's getReal; check() turns a status worse than
+    Warning into the RunError FmuRunner._call raises (status, time, the FMU's message: a NaN axle_z refused at the
+    step); with an fmi_call_logger the call goes through fmpy's wrapper, so it is logged, and still returns the
+    status instead of raising."""
+    import ctypes
+
+    from tire_fmu.simulation.fmu_runner import FmuRunner
+
+    for logged in (False, True):
+        calls: list[str] = []
+        r = FmuRunner(tire_fmu_path, "c_function", fmi_call_logger=calls.append if logged else None)
+        try:
+            r.enter_initialisation(SMALL)
+            r.set({"axle_z": 0.31, "speed": 8.0})
+            r.exit_initialisation()
+            comp, one = ctypes.c_void_p(r.fmu.component), ctypes.c_size_t(1)
+            value = (ctypes.c_double * 1)()
+            assert r.c_function("fmi2GetReal")(comp, (ctypes.c_uint * 1)(r.var("Fz").vr), one, value) == 0
+            assert value[0] == r.get(["Fz"])["Fz"] and value[0] > 0
+            nan = (ctypes.c_double * 1)(float("nan"))
+            assert r.c_function("fmi2SetReal")(comp, (ctypes.c_uint * 1)(r.var("axle_z").vr), one, nan) == 0
+            status = r.c_function("fmi2DoStep")(comp, ctypes.c_double(0.0), ctypes.c_double(1e-3), ctypes.c_int(1))
+            assert status == 3
+            r.check("fmi2DoStep", 1, 0.0)                      # Warning: no error
+            with pytest.raises(RunError) as err:
+                r.check("fmi2DoStep", status, 0.0)
+            assert err.value.status == 3 and err.value.time == 0.0 and not r.fatal
+            assert "axle_z" in str(err.value) and "nan" in str(err.value)
+            assert any("fmi2DoStep" in line for line in calls) == logged
+        finally:
+            r.close()
