@@ -19,7 +19,7 @@ def add_subcommands(subparsers) -> None:
     b.add_argument("--only", metavar="NAMES",
                    help="comma-separated benchmarks to run (contact, cleat_python, cleat_fmu, rough_fmu, "
                         "slip_angle_fmu, trivial_ratio, threads, first_instantiation, lsu, monte_carlo, masters, "
-                        "vehicle_threads, vehicle_threads_c, vehicle_rtf)")
+                        "vehicle_threads, vehicle_threads_c, vehicle_rtf, vehicle_master)")
     b.add_argument("--json", action="store_true", help="print the figures as one JSON line instead of the table")
     b.add_argument("--profile", action="store_true", help="also print the top cProfile entries of the cleat run")
     b.set_defaults(func=cmd_bench)

@@ -13,7 +13,9 @@ body is not part of it: the figures are the tires' share of the vehicle's step).
   machine gives at that moment); goal >= 1.6;
 - :func:`rtf_figures`: the full vehicle (the Vehicle FMU on four tires, the rough-road scenario) in libcosim and in
   the project's master: real-time factor (goal <= 0.5, stretch 0.25), with the thesis's 360-node tires beside and a
-  one-tire step as the machine's control.
+  one-tire step as the machine's control;
+- :func:`master_overhead_figures`: the project master's own cost per step on the full vehicle (its stepping time
+  minus the FMUs' call times of the C layer's profile); goal <= 30 us.
 """
 
 from __future__ import annotations
@@ -263,10 +265,12 @@ def c_host_thread_figures(args=None) -> list[Figure]:
 VEHICLE_SCENARIO = "vehicle_rough_road"
 
 
-def run_vehicle(master: str, duration: float, n_nodes: int | None = None, cpu: int | None = None) -> dict:
+def run_vehicle(master: str, duration: float, n_nodes: int | None = None, cpu: int | None = None,
+                profile: str | None = None) -> dict:
     """One run of :data:`VEHICLE_SCENARIO` (body + four tires, 1 ms) in ``master`` ("project", "libcosim" or
     "ecospy") for ``duration`` [s], in a fresh process (``tire-fmu run``) pinned to processor ``cpu`` if given, the
-    tires on ``n_nodes`` ring nodes (None: the file's); its JSON summary (``real_time_factor``: stepping wall time /
+    tires on ``n_nodes`` ring nodes (None: the file's), with the C layer's call profile appended to the file
+    ``profile`` if given ($TIRE_FMU_PROFILE); its JSON summary (``real_time_factor``: stepping wall time /
     simulated time)."""
     import tempfile
 
@@ -285,8 +289,9 @@ def run_vehicle(master: str, duration: float, n_nodes: int | None = None, cpu: i
         path = os.path.join(tmp, "vehicle.toml")
         with open(path, "w") as f:
             f.write(_toml(spec))
+        env = {**os.environ, "TIRE_FMU_PROFILE": profile} if profile else None
         proc = subprocess.run([sys.executable, "-m", "tire_fmu.cli.main", "run", path, "--out", tmp, "--json"],
-                              capture_output=True, text=True, timeout=1800, preexec_fn=_pinned(cpu))
+                              capture_output=True, text=True, timeout=1800, preexec_fn=_pinned(cpu), env=env)
         if proc.returncode != 0:
             raise RuntimeError(f"{master} vehicle run failed (exit {proc.returncode}): {proc.stderr[-2000:]}")
         return json.loads(proc.stdout.strip().splitlines()[-1])
@@ -329,6 +334,51 @@ def rtf_figures(args=None) -> list[Figure]:
                    "us", section=sec)]
 
 
+def profile_calls_us(path: str, steps: int) -> float:
+    """The FMUs' summed call time per communication step [us] in a C-layer profile file ($TIRE_FMU_PROFILE: one JSON
+    line per instance, per FMI function its calls and us_per_call, stepping state only); the static-start instance
+    (``statics``, before the run) left out."""
+    total = 0.0
+    with open(path) as f:
+        for line in f:
+            inst = json.loads(line)
+            if inst.get("instance") != "statics":
+                total += sum(v["calls"] * v["us_per_call"] for v in inst.values() if isinstance(v, dict))
+    return total / steps
+
+
+def master_overhead_figures(args=None) -> list[Figure]:
+    """The project master's own cost per communication step on the full vehicle (issue 23 item 4): the stepping
+    wall time per step minus the FMUs' summed fmi2DoStep / fmi2GetReal / fmi2SetReal times of the C layer's
+    profile, in fresh runs of :data:`VEHICLE_SCENARIO` (3 s, sequential Jacobi), median of 3; goal <= 30 us.  An
+    upper bound: the profile's own clock reads outside its timed window (two thread-CPU clocks, ~0.5 us a call,
+    measured on a cached fmi2GetReal: 0.43 us unprofiled, 0.92 us profiled) count to the master, ~10 us for the
+    step's 20 calls."""
+    import tempfile
+
+    quick = getattr(args, "quick", False)
+    duration, repeat = (1.0, 1) if quick else (3.0, 3)
+    step, calls = [], []
+    for k in range(repeat):
+        with tempfile.TemporaryDirectory(prefix="tire_master_profile_") as tmp:
+            path = os.path.join(tmp, "profile.jsonl")
+            summary = run_vehicle("project", duration, profile=path)
+            steps = round(summary["duration_s"] / summary["communication_step_s"])
+            step.append(1e6 * summary["stepping_s"] / steps)
+            calls.append(profile_calls_us(path, steps))
+    own = statistics.median(s - c for s, c in zip(step, calls))
+    sec = (f"project master on the full vehicle, {VEHICLE_SCENARIO}, 1 ms, {duration:g} s, sequential Jacobi, "
+           f"$TIRE_FMU_PROFILE, median of {repeat} fresh runs ({os.cpu_count()} cores; 1-min load average "
+           f"{os.getloadavg()[0]:.1f})")
+    return [Figure("stepping wall time per step (profiled)", statistics.median(step), "us", section=sec),
+            Figure("the FMUs' summed call times per step (the C layer's profile)", statistics.median(calls), "us",
+                   section=sec),
+            Figure("the master's own cost per step (the difference; includes ~10 us of the profile's clocks)", own,
+                   "us", 30.0, section=sec),
+            Figure("control: one TireRing flat-road step through fmpy (about 25 us on a quiet machine)",
+                   trivial_ratio_control(args), "us", section=sec)]
+
+
 def trivial_ratio_control(args=None) -> float:
     """The flat-road tire step [us] of :func:`~tire_fmu.studies.bench.trivial_ratio_figures` (the control)."""
     from .bench import trivial_ratio_figures
@@ -340,5 +390,6 @@ BENCHMARKS.update({
     "masters": lambda args: (master_figures(args), []),
     "vehicle_threads": lambda args: (thread_figures(args), []),
     "vehicle_rtf": lambda args: (rtf_figures(args), []),
+    "vehicle_master": lambda args: (master_overhead_figures(args), []),
     "vehicle_threads_c": lambda args: (c_host_thread_figures(args), []),
 })
