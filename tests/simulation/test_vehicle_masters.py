@@ -150,3 +150,36 @@ def test_project_master_steps_the_tires_in_threads_bit_for_bit(package):
     finally:
         pm.close()
     assert not any(th.is_alive() for th in workers)
+
+
+def test_the_exchange_gathers_inputs_that_are_not_one_run_of_a_source_read(package):
+    """The project master's exchange writes a destination's inputs straight from the buffer of the sources' reads
+    when they lie there in one run, in input order (every link of the vehicle); otherwise it gathers them (np.take).
+    With tire_fr's axle_y rewired to body.axle_y_fl (an output read once for two destinations), tire_fr's inputs
+    take the gather path, and after the exchange every input equals its source's output bit for bit (both read
+    back through fmpy)."""
+    from tire_fmu.simulation.vehicle import ProjectMaster, _Exchange
+
+    pm = ProjectMaster(package)
+    try:
+        body = pm.runners["body"]
+        links = {dst: [(src, list(svr), list(dvr)) for src, svr, dvr in dst_links] for dst, dst_links in pm.links.items()}
+        (src, svr, dvr), = [link for link in links["tire_fr"] if link[0] == "body"]
+        svr[svr.index(body.var("axle_y_fr").vr)] = body.var("axle_y_fl").vr
+        pm._exchange_plan = _Exchange(pm.runners, links)
+        gathered = [name for name, write in pm._exchange_plan.writes.items() if write[4] is not None]
+        assert gathered == ["tire_fr"]
+        pm.initialise()
+        names = {name: {v.vr: v.name for v in runner.variables.values()} for name, runner in pm.runners.items()}
+        checked = 0
+        for dst, dst_links in links.items():
+            for src, s_vrs, d_vrs in dst_links:
+                got = pm.runners[dst].get([names[dst][vr] for vr in d_vrs])
+                want = pm.runners[src].get([names[src][vr] for vr in s_vrs])
+                assert list(got.values()) == list(want.values()), (src, dst)
+                checked += len(d_vrs)
+        assert checked == len(pm.system.connections)
+        assert pm.runners["tire_fr"].get(["axle_y"])["axle_y"] == body.get(["axle_y_fl"])["axle_y_fl"] != \
+            body.get(["axle_y_fr"])["axle_y_fr"]
+    finally:
+        pm.close()
