@@ -163,7 +163,8 @@ def test_the_exchange_gathers_inputs_that_are_not_one_run_of_a_source_read(packa
     pm = ProjectMaster(package)
     try:
         body = pm.runners["body"]
-        links = {dst: [(src, list(svr), list(dvr)) for src, svr, dvr in dst_links] for dst, dst_links in pm.links.items()}
+        links = {dst: [(src, list(svr), list(dvr)) for src, svr, dvr in dst_links]
+                 for dst, dst_links in pm.links.items()}
         (src, svr, dvr), = [link for link in links["tire_fr"] if link[0] == "body"]
         svr[svr.index(body.var("axle_y_fr").vr)] = body.var("axle_y_fl").vr
         pm._exchange_plan = _Exchange(pm.runners, links)
