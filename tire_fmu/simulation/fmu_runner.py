@@ -129,8 +129,9 @@ class FmuRunner(Runner):
         from fmpy.fmi1 import FMICallException
 
         if self.fmu.fmiCallLogger is None:
-            # the C function fmpy's _call calls (fmpy 0.3.x), its address under a prototype without argtypes
-            address = ctypes.cast(self.fmu._functions[function], ctypes.c_void_p).value
+            # the shared library's function (fmpy's ``dll``, a ctypes CDLL), its address under a prototype without
+            # argtypes (fmpy sets argtypes on the library's own function object: that one converts every argument)
+            address = ctypes.cast(getattr(self.fmu.dll, function), ctypes.c_void_p).value
             return ctypes.CFUNCTYPE(ctypes.c_int)(address)
 
         def logged(*args):
