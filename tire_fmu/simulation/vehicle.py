@@ -43,7 +43,8 @@ MASTERS = ("project", "libcosim", "ecospy")
 #: rough-road vehicle at 180 nodes, 3 s: 2 threads gave a real-time factor of 0.90 / 0.93 against 0.64 / 0.55
 #: sequential (process CPU time 1.27 / 1.31 against 1.05 / 0.65 per simulated second): the tires' GIL-held parts
 #: (the FMI and Python layers around the compiled step, and the body's Python step) serialise, and the hand-overs
-#: cost more than the parallel kernels gain (README "A vehicle in 5 minutes")
+#: cost more than the parallel kernels gain (README "A vehicle in 5 minutes"); with the master's calls prebuilt
+#: (README "The vehicle's budget") 2 threads still took 1.18x the sequential time (6 interleaved pairs of 3 s runs)
 DEFAULT_STEP_THREADS = 1
 COUPLINGS = ("jacobi", "gauss_seidel")
 
