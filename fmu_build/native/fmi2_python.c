@@ -18,7 +18,8 @@
  *  - declares its own log categories and filters messages by them (fmi2Error/fmi2Fatal are always logged).
  *
  * Nothing that Python keeps refers to code in this library (no C functions or capsules are handed to
- * Python), so a master may dlclose and reload the FMU while the interpreter lives on.
+ * Python), so a master may dlclose and reload the FMU while the interpreter lives on.  (The other way round, this
+ * library calls the slave's compiled step by its address while the slave's plan holds: Instance.fast.)
  *
  * Slave protocol (every method returns a status code 0..4, never raises; lists are Python lists/tuples):
  *   set_real(vrs, values) -> int          (also set_integer, set_boolean, set_string)
@@ -26,8 +27,11 @@
  *   setup_experiment(start, stop_or_None, tolerance_or_None) -> int
  *   enter_initialization_mode() / exit_initialization_mode() / terminate() / reset() -> int
  *   do_step(t, h, no_set_prior_state) -> int (never fmi2Discard)
- *   optional: do_step_cached(t, h, no_set_prior_state) -> (int, values) with cached_real_refs (the values kept
- *   after a step, see Instance.cache), and set_real_keeps_cache (true: fmi2SetReal changes none of them)
+ *   optional: do_step_cached(t, h, no_set_prior_state) -> (int, values[, plan]) with cached_real_refs (the values
+ *   kept after a step, see Instance.cache), and set_real_keeps_cache (true: fmi2SetReal changes none of them);
+ *   the plan (or None) of a one-call step (Instance.fast: a C function of the slave's compiled model, the
+ *   addresses of the arrays it works on, which the slave keeps alive until its next Python step), with
+ *   fast_sync(time, input values) -> int, called before any other call into the slave after such steps
  *   get_fmu_state(mode, last_time) -> (int, snapshot);  set_fmu_state(snapshot) -> (int, mode, last_time)
  *   serialize_fmu_state(snapshot) -> (int, bytes);  deserialize_fmu_state(bytes) -> (int, snapshot)
  *   messages: a list of (status, category or None, text) the layer drains after every call.

@@ -328,7 +328,7 @@ def rtf_figures(args=None) -> list[Figure]:
     project's master (the goal's two) and in ecospy, each run in a fresh process, the masters interleaved; the tires on
     the scenario's 180 nodes and, for reference, on the thesis's 360; libcosim with the package's algorithm (the FMUs in
     its own thread, :mod:`tire_fmu.simulation.ssp`) and, for reference, with its default (worker threads); the
-    one-tire flat-road step through fmpy as the machine's control."""
+    trivial pythonfmu FMU's step through fmpy as the machine's control."""
     quick = getattr(args, "quick", False)
     duration, repeat = (1.0, 1) if quick else (3.0, 3)
     # (master, n_nodes, cpu, libcosim worker threads)
@@ -353,7 +353,7 @@ def rtf_figures(args=None) -> list[Figure]:
                    section=sec),
             Figure("libcosim, tires on the thesis's 360 nodes: real-time factor", med["libcosim_360"], "-",
                    section=sec),
-            Figure("control: one TireRing flat-road step through fmpy (about 25 us on a quiet machine)", control,
+            Figure(CONTROL, control,
                    "us", section=sec)]
 
 
@@ -398,15 +398,20 @@ def master_overhead_figures(args=None) -> list[Figure]:
                    section=sec),
             Figure("the master's own cost per step (the difference; includes ~10 us of the profile's clocks)", own,
                    "us", 30.0, section=sec),
-            Figure("control: one TireRing flat-road step through fmpy (about 25 us on a quiet machine)",
-                   trivial_ratio_control(args), "us", section=sec)]
+            Figure(CONTROL, trivial_ratio_control(args), "us", section=sec)]
+
+
+#: the control's label: a step of the trivial pythonfmu FMU (no code of this project in it: since the tire's one-call
+#: step its own flat-road step, the control before, measures the project too); 4.7 us measured on a quiet machine
+CONTROL = "control: a trivial pythonfmu FMU's step through fmpy (4.7 us on a quiet machine)"
 
 
 def trivial_ratio_control(args=None) -> float:
-    """The flat-road tire step [us] of :func:`~tire_fmu.studies.bench.trivial_ratio_figures` (the control)."""
+    """The trivial pythonfmu FMU's step [us] of :func:`~tire_fmu.studies.bench.trivial_ratio_figures` (the
+    machine's control)."""
     from .bench import trivial_ratio_figures
 
-    return next(f.value for f in trivial_ratio_figures(args) if f.name == "tire flat-road step")
+    return next(f.value for f in trivial_ratio_figures(args) if f.name == "trivial pythonfmu step")
 
 
 BENCHMARKS.update({
