@@ -311,7 +311,9 @@ def compile_native(model_identifier: str, work: Path) -> bytes:
     if not sys.platform.startswith("linux"):
         raise BuildError("the FMUs are built on linux64 only (their FMI layer is compiled there)")
     out = work / f"{model_identifier}.so"
-    cmd = [_compiler(), "-std=c99", "-O2", "-fPIC", "-shared", "-fvisibility=hidden", "-Wall",
+    # -ffp-contract=off: no fused multiply-add, so the layer's float checks (the one-call step's time check) round as
+    # the slave's Python does on any compiler (clang fuses by default)
+    cmd = [_compiler(), "-std=c99", "-O2", "-ffp-contract=off", "-fPIC", "-shared", "-fvisibility=hidden", "-Wall",
            "-Wno-format-truncation", f"-I{_fmi_headers()}", f'-DTIRE_FMU_LIBPYTHON="{_libpython()}"',
            f'-DTIRE_FMU_MODEL="{model_identifier}"',
            f"-ffile-prefix-map={HERE}=fmu_build", str(NATIVE_SOURCE), "-o", str(out), "-ldl", "-lpthread"]
@@ -336,7 +338,8 @@ def compile_native_win64(model_identifier: str, work: Path) -> bytes | None:
     if cc is None:
         return None
     out = work / f"{model_identifier}.dll"
-    cmd = [cc, "-std=c99", "-O2", "-shared", "-Wall", "-Wno-format-truncation", f"-I{_fmi_headers()}",
+    cmd = [cc, "-std=c99", "-O2", "-ffp-contract=off", "-shared", "-Wall", "-Wno-format-truncation",
+           f"-I{_fmi_headers()}",
            f'-DTIRE_FMU_MODEL="{model_identifier}"',
            f"-ffile-prefix-map={HERE}=fmu_build", str(NATIVE_SOURCE), "-o", str(out),
            "-Wl,--no-insert-timestamp,--disable-auto-image-base", "-static-libgcc"]

@@ -87,6 +87,7 @@ class TireSlave(SlaveStateCalls):
         self._cached_names = tuple(self._get_real.values())
         self._fast = None                                   # the FastStep of the native layer's plan (_fast_plan)
         self._fast_pairs = None
+        self._fast_failed = False                           # a plan could not be built (said once, _fast_plan)
 
     # ---- messages ---------------------------------------------------------------------------------------------
     def _log(self, status: int, message: str) -> None:
@@ -218,8 +219,25 @@ class TireSlave(SlaveStateCalls):
         table's addresses, the io vector's and the model's output vector's; the value reference of each of FAST_INPUTS
         (written to io[IO_IN + k] by fmi2SetReal), (value reference, output-vector index) of each output the native
         layer copies after a step; (MIN_STEP, MAX_STEP, TIME_TOLERANCE) of the step checks; the io vector's indices of
-        t, h and the first input.  The slave keeps the plan's arrays alive until the next Python step replaces it."""
-        self._fast = fast = self.instance.fast_step() if _FAST_ENABLED else None
+        t, h and the first input.  The slave keeps the plan's arrays alive until the next Python step replaces it.
+        A plan that cannot be built (e.g. the C entry neither in the compile cache nor compilable) is no plan: the
+        step has gone through, and this instance's steps run in Python (said once, in the log)."""
+        self._fast = None
+        if not _FAST_ENABLED:
+            return None
+        try:
+            return self._build_plan()
+        except Exception as exc:  # noqa: BLE001
+            self._fast = None
+            if not self._fast_failed:
+                self._fast_failed = True
+                self._log(OK, f"the one-call step is off for this instance (its steps run in Python): "
+                              f"{type(exc).__name__}: {exc}")
+            return None
+
+    def _build_plan(self):
+        """:meth:`_fast_plan`'s plan (may raise)."""
+        self._fast = fast = self.instance.fast_step()
         if fast is None:
             return None
         if self._fast_pairs is None:

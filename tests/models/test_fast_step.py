@@ -116,3 +116,35 @@ def test_configurations_whose_glue_it_does_not_mirror_have_no_one_call_step(sett
     assert inst.do_step(0.0, 1e-3) == 0
     assert inst.fast_step() is None
     assert _instance().fast_step() is None                 # nor before a first (Python) step
+
+
+def test_a_csv_road_takes_the_one_call_step_bit_for_bit(tmp_path):
+    """A tabulated road from a CSV file (its samples column views of one array: the contact arrays hold contiguous
+    copies) is eligible, and its steps equal the Python step's."""
+    s = np.arange(0.0, 40.0, 0.002)
+    road = tmp_path / "road.csv"
+    np.savetxt(road, np.column_stack([s, 0.004 * np.sin(2 * np.pi * s / 0.7) * (s > 1.0)]), delimiter=",")
+    rows = {}
+    for fast in (False, True):
+        tables._SHARED_TABLES.clear()
+        inst = _instance(road_profile=str(road))
+        t, fs, out, taken = 0.0, None, [], 0
+        for k in range(300):
+            u = {"axle_x": float(_D["axle_x"][k]), "axle_z": float(_D["axle_z"][k]), "speed": float(_D["speed"][k]),
+                 "drive_torque": float(_D["drive_torque"][k])}
+            if fs is not None:
+                for name, value in u.items():
+                    fs.io[IO_IN + FAST_INPUTS.index(name)] = value
+                if fs(t, 1e-3) == FAST_DONE:
+                    t, taken = t + 1e-3, taken + 1
+                    out.append(inst.model.output_vector.copy())
+                    continue
+                inst.fast_sync(t, fs.io[IO_IN:IO_IN + len(FAST_INPUTS)])
+            inst.set_many(tuple(u), tuple(u.values()))
+            assert inst.do_step(t, 1e-3) == 0, inst.values["error_message"]
+            t += 1e-3
+            out.append(inst.model.output_vector.copy())
+            fs = inst.fast_step() if fast else None
+            assert not fast or fs is not None
+        rows[fast] = (np.array(out), taken)
+    assert rows[True][1] > 100 and rows[True][0].tobytes() == rows[False][0].tobytes()

@@ -82,7 +82,10 @@ def go(i):
 threads = [threading.Thread(target=go, args=(i,)) for i in range(2)]
 [th.start() for th in threads]
 [th.join() for th in threads]
-seq = steps(runner("s"), 1, 201, 0.0)[0]
+single = runner("s")
+seq = steps(single, 1, 201, 0.0)[0]
+for each in (r, *pair, single):      # fmi2FreeInstance writes the native layer's profile ($TIRE_FMU_PROFILE)
+    each.close()
 np.savez({out!r}, rows=np.array(rows + more), again=np.array(again), threaded0=np.array(out[0]),
          threaded1=np.array(out[1]), seq=np.array(seq))
 print(json.dumps({{"nan": nan, "refused": refused, "msg": msg}}))
@@ -93,10 +96,15 @@ def _run(tmp_path, fmu, fast: bool):
     out = tmp_path / f"fast{int(fast)}.npz"
     code = textwrap.dedent(SCRIPT.format(models=os.path.join(os.path.dirname(__file__), "..", "models"), fmu=str(fmu),
                                          out=str(out)))
-    env = {**os.environ, "TIRE_FMU_FAST_STEP": "1" if fast else "0"}
+    profile = tmp_path / f"profile{int(fast)}.jsonl"
+    env = {**os.environ, "TIRE_FMU_FAST_STEP": "1" if fast else "0", "TIRE_FMU_PROFILE": str(profile)}
     proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=900, env=env)
     assert proc.returncode == 0, proc.stdout[-2000:] + proc.stderr[-3000:]
-    return dict(np.load(out)), json.loads(proc.stdout.strip().splitlines()[-1])
+    info = json.loads(proc.stdout.strip().splitlines()[-1])
+    # the native layer's profile: fmi2SetReal calls it served without Python (its "cached" count), instance "a"
+    first = next(json.loads(line) for line in profile.read_text().splitlines() if '"instance": "a"' in line)
+    info["fast_sets"], info["sets"] = first["fmi2SetReal"]["cached"], first["fmi2SetReal"]["calls"]
+    return dict(np.load(out)), info
 
 
 @pytest.fixture(scope="module")
@@ -111,6 +119,8 @@ def test_the_native_one_call_step_gives_the_python_steps_outputs_bit_for_bit(run
         assert fast[key].tobytes() == slow[key].tobytes(), key
     assert np.ptp(fast["rows"][:, 2]) > 500.0                  # F_z moves on the rough road: the steps did something
     assert info["refused"] == 3 and slow_info["refused"] == 3    # fmi2Error (a caller error), between the fast steps
+    # the one-call step really ran: most inputs were set, and so stepped, without Python; none with it off
+    assert info["fast_sets"] > 0.8 * info["sets"] and slow_info["fast_sets"] == 0
 
 
 def test_a_restored_state_and_threads_repeat_the_steps(runs):
@@ -123,3 +133,29 @@ def test_a_nan_input_after_fast_steps_is_refused_naming_it(runs):
     (_, info), (_, slow_info) = runs
     assert "axle_z" in info["nan"] and "nan" in info["nan"].lower()
     assert info["nan"] == slow_info["nan"]
+
+
+def test_a_plan_that_cannot_be_built_leaves_the_step_done_and_runs_python(monkeypatch):
+    """The slave's plan comes after its step: a failure to build it (here: the C entry) is no plan, said once in the
+    log, never an error of the step that went through."""
+    from fmu_build.tire_slave import TireSlave
+    from tire_fmu.models import instance as instance_module
+
+    slave = TireSlave("plan", {"guid": "-", "package": "tire_fmu"})
+    vr = {v.name: k for k, v in enumerate(slave.variables)}
+    assert slave.enter_initialization_mode() == 0
+    slave.set_string((vr["road_profile"],), ["random:rms=0.004,seed=1"])
+    slave.set_real((vr["axle_z"], vr["speed"]), [0.31, 10.0])
+    assert slave.exit_initialization_mode() == 0
+    status, _values, plan = slave.do_step_cached(0.0, 1e-3, True)
+    assert status == 0 and plan is not None
+
+    def broken(*_args, **_kwargs):
+        raise RuntimeError("no locator for the entry")
+    monkeypatch.setattr(instance_module, "FastStep", broken)
+    slave.messages.clear()
+    for k in range(1, 3):
+        status, values, plan = slave.do_step_cached(k * 1e-3, 1e-3, True)
+        assert status == 0 and values and plan is None
+    assert [m for _s, _c, m in slave.messages if "one-call step is off" in m and "no locator" in m] and \
+        len(slave.messages) == 1

@@ -383,7 +383,10 @@ class Route:
             rd[rs.R_OB_HEIGHT] = profile.height_m
         self.rd = rd
         empty = np.zeros(0)
-        self._profile = (profile.s, profile.z) if kind in (rs.PROFILE_TABULATED, rs.PROFILE_RANDOM) else (empty, empty)
+        # contiguous samples (a CSV road's are column views of one array): the kernels' one layout, and the one-call
+        # step's (models/fast_step.py); a contiguous array is not copied
+        self._profile = ((np.ascontiguousarray(profile.s, dtype=float), np.ascontiguousarray(profile.z, dtype=float))
+                         if kind in (rs.PROFILE_TABULATED, rs.PROFILE_RANDOM) else (empty, empty))
         self._runout = rc.runout_table() if rc.runout is not None and rd[rs.R_ROUTE] == rs.ROUTE_SAMPLED \
             else (empty, empty)
         # a band's arrays (T_bb's generator, segment base, arcs, cos phi); none yet (a 2-d generator keeps one
