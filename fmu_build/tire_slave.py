@@ -15,11 +15,10 @@ bytes that are not a state of this build) return ERROR with a message and change
 
 from __future__ import annotations
 
+import os
 from typing import Any
 
 from fmu_build.fmu_state import SlaveStateCalls
-import os
-
 from tire_fmu.interface import (ERROR, LOG_CATEGORY_OF_STATUS, MAX_STEP, MIN_STEP, OK, TIME_TOLERANCE, WARNING,
                                 Variable, all_variables)
 from tire_fmu.models.fast_step import FAST_INPUTS, IO_CODE, IO_H, IO_IN, IO_T
@@ -228,7 +227,7 @@ class TireSlave(SlaveStateCalls):
         try:
             return self._build_plan()
         except Exception as exc:  # noqa: BLE001
-            self._fast = None
+            self._fast = None                            # (a FastStep built before the failure is not the plan)
             if not self._fast_failed:
                 self._fast_failed = True
                 self._log(OK, f"the one-call step is off for this instance (its steps run in Python): "

@@ -165,19 +165,17 @@ def warm(resources: str) -> dict:
 
 
 def _fast_steps(slave, t: float, dt: float, check, name: str) -> None:
-    """Three steps by the one-call step (tire_fmu/models/fast_step.py) through its C entry, as the native layer runs
-    them, and the Python step that learns of them: the entry compiled (one signature, int64(int64): one scenario)."""
+    """Up to three steps by the one-call step (tire_fmu/models/fast_step.py) through its C entry, as the native layer
+    runs them, then the Python step that learns of them (and finishes a step the entry stopped): the entry compiled
+    (one signature, int64(int64): one scenario)."""
     fast = slave._fast
+    io_in = sys.modules[type(fast).__module__].IO_IN          # the FMU package's own fast_step module
     for _ in range(3):
-        fast(t, dt)
+        if fast(t, dt) != 0:
+            break
         t += dt
-    slave.fast_sync(t, fast.io[fast_step_module(slave).IO_IN:fast_step_module(slave).IO_IN + 12])
+    slave.fast_sync(t, fast.io[io_in:io_in + 12])
     check(slave.do_step_cached(t, dt, True)[0], f"{name}: the step after one-call steps")
-
-
-def fast_step_module(slave):
-    """The FMU package's models.fast_step (the renamed package's own)."""
-    return sys.modules[type(slave._fast).__module__]
 
 
 def _drive(slave, vr: dict, check, grid: str, scenarios=SCENARIOS) -> None:

@@ -44,14 +44,15 @@ def _inputs(k: int) -> dict:
             "lateral_velocity": 0.05 * math.sin(0.01 * k)}
 
 
-def _run(fast: bool, steps: int = STEPS):
-    """(output vectors per step, the codes of the one-call calls, the instance) with a fresh table cache: the Python
-    step at every step, or the one-call step wherever it takes one (as the FMU's C layer runs it)."""
+def _run(fast: bool, steps: int = STEPS, inputs=_inputs, **settings):
+    """(output vectors per step, the codes of the one-call calls, the instance) with a fresh table cache, the inputs
+    ``inputs(k)`` at step k and the instance's ``settings``: the Python step at every step, or the one-call step
+    wherever it takes one (as the FMU's C layer runs it; a Python step must leave a plan)."""
     tables._SHARED_TABLES.clear()
-    inst = _instance()
+    inst = _instance(**settings)
     t, rows, codes, fs = 0.0, [], {}, None
     for k in range(steps):
-        u = _inputs(k)
+        u = inputs(k)
         if fs is not None:
             for name, value in u.items():
                 fs.io[IO_IN + FAST_INPUTS.index(name)] = value
@@ -67,6 +68,7 @@ def _run(fast: bool, steps: int = STEPS):
         t += 1e-3
         rows.append(inst.model.output_vector.copy())
         fs = inst.fast_step() if fast else None
+        assert not fast or fs is not None
     return np.array(rows), codes, inst
 
 
@@ -124,27 +126,10 @@ def test_a_csv_road_takes_the_one_call_step_bit_for_bit(tmp_path):
     s = np.arange(0.0, 40.0, 0.002)
     road = tmp_path / "road.csv"
     np.savetxt(road, np.column_stack([s, 0.004 * np.sin(2 * np.pi * s / 0.7) * (s > 1.0)]), delimiter=",")
-    rows = {}
-    for fast in (False, True):
-        tables._SHARED_TABLES.clear()
-        inst = _instance(road_profile=str(road))
-        t, fs, out, taken = 0.0, None, [], 0
-        for k in range(300):
-            u = {"axle_x": float(_D["axle_x"][k]), "axle_z": float(_D["axle_z"][k]), "speed": float(_D["speed"][k]),
-                 "drive_torque": float(_D["drive_torque"][k])}
-            if fs is not None:
-                for name, value in u.items():
-                    fs.io[IO_IN + FAST_INPUTS.index(name)] = value
-                if fs(t, 1e-3) == FAST_DONE:
-                    t, taken = t + 1e-3, taken + 1
-                    out.append(inst.model.output_vector.copy())
-                    continue
-                inst.fast_sync(t, fs.io[IO_IN:IO_IN + len(FAST_INPUTS)])
-            inst.set_many(tuple(u), tuple(u.values()))
-            assert inst.do_step(t, 1e-3) == 0, inst.values["error_message"]
-            t += 1e-3
-            out.append(inst.model.output_vector.copy())
-            fs = inst.fast_step() if fast else None
-            assert not fast or fs is not None
-        rows[fast] = (np.array(out), taken)
-    assert rows[True][1] > 100 and rows[True][0].tobytes() == rows[False][0].tobytes()
+
+    def inputs(k):
+        return {"axle_x": float(_D["axle_x"][k]), "axle_z": float(_D["axle_z"][k]), "speed": float(_D["speed"][k]),
+                "drive_torque": float(_D["drive_torque"][k])}
+    ref, _, _ = _run(False, 300, inputs, road_profile=str(road))
+    got, codes, _ = _run(True, 300, inputs, road_profile=str(road))
+    assert codes[FAST_DONE] > 100 and got.tobytes() == ref.tobytes()

@@ -113,7 +113,7 @@ from .modes import free_rim_matrix, modes_of
 from ..roads.profiles import GridProfile, cross_slope_along, cross_slope_at, varies_across
 from .road_contact import PreviewRoad, RoadContact
 from .rolling_radius import rolling_radius_law
-from .tables import SPEED_QUANTUM
+from .tables import SPEED_QUANTUM, quantised_speed
 
 _INPUT_NAMES = ("road_height", "axle_x", "axle_z", "speed", "drive_torque")
 _M = MAX_ABS_INPUT
@@ -582,8 +582,8 @@ class CoupledTireModel:
         (:meth:`~tire_fmu.models.tables.FlatTable.fill_range`; the grid index of a loaded radius is
         floor(R_l / spacing), :func:`~tire_fmu.physics.ring_step.table_lookup`)."""
         half = self.config.table_prefill
-        q = round(speed / SPEED_QUANTUM)
-        for v in ((q - 1) * SPEED_QUANTUM, speed, (q + 1) * SPEED_QUANTUM):
+        vq = quantised_speed(speed)
+        for v in (vq - SPEED_QUANTUM, speed, vq + SPEED_QUANTUM):
             table = self.road_contact.route_for(v).table
             table.fill_range(math.floor((R_l - half) / table.h), math.floor((R_l + half) / table.h) + 1)
 

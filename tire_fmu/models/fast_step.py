@@ -382,10 +382,13 @@ class FastStep:
         table[3 * N_SLOTS], table[3 * N_SLOTS + 1] = k_spin, k_cp
         self.table = table
         self.entry = entry_address()
+        self._call = None
 
     def __call__(self, t: float, h: float) -> int:
         """Run the entry on the inputs in :attr:`io` (as the C layer does, here through ctypes): FAST_* code."""
-        import ctypes
+        if self._call is None:
+            import ctypes
 
+            self._call = ctypes.CFUNCTYPE(ctypes.c_int64, ctypes.c_int64)(self.entry)
         self.io[IO_T], self.io[IO_H] = t, h
-        return ctypes.CFUNCTYPE(ctypes.c_int64, ctypes.c_int64)(self.entry)(int(self.table.ctypes.data))
+        return self._call(int(self.table.ctypes.data))

@@ -46,7 +46,7 @@ from ..roads.profiles import varies_across
 from .config import ModelConfig
 from .fast_step import FAST_INPUTS, FastStep
 from .registry import DEFAULT_MODEL, create_model
-from .tables import SPEED_QUANTUM
+from .tables import quantum_interval
 
 LogCallback = Callable[[int, str], None]
 """``log(status, message)``: receives every message the instance reports."""
@@ -346,9 +346,7 @@ class TireInstance:
         arrays = getter(v["speed"])
         if isinstance(arrays, str):
             return None
-        # route_for's key is round(speed / SPEED_QUANTUM): the open interval of speeds with this key, a margin inside
-        q = round(v["speed"] / SPEED_QUANTUM)
-        bounds = ((q - 0.5 + 1e-9) * SPEED_QUANTUM, (q + 0.5 - 1e-9) * SPEED_QUANTUM)
+        bounds = quantum_interval(v["speed"])         # the speeds of this contact route (route_for's key)
         fields = self.model.output_fields
         try:
             return FastStep(arrays, (_RH, _AX, _AZ, _V, _TQ, _VY, _CAM, _YAW, _MUS),

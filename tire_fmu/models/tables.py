@@ -43,6 +43,13 @@ def quantised_speed(speed: float) -> float:
     return round(speed / SPEED_QUANTUM) * SPEED_QUANTUM
 
 
+def quantum_interval(speed: float) -> tuple[float, float]:
+    """An open interval of speeds [m/s] about ``speed`` that :func:`quantised_speed` maps where it maps ``speed``
+    (its quantum's edges, 1e-9 of a quantum inside them: a speed there is never rounded to the neighbour)."""
+    q = round(speed / SPEED_QUANTUM)
+    return (q - 0.5 + 1e-9) * SPEED_QUANTUM, (q + 0.5 - 1e-9) * SPEED_QUANTUM
+
+
 class FlatTable:
     """Lazily built table of the exact flat-road contact solution versus loaded radius.
 
@@ -59,7 +66,6 @@ class FlatTable:
         self.h = spacing
         self.points: dict[int, tuple[float, float, float, float, int]] = {}
         self.anchors: dict[int, object] = {}
-        self._shapes: dict[int, np.ndarray] = {}    # fill_range's points, published together
         #: the published points (see the module docstring): row 0 (index of row 1, spacing), then one row per
         #: grid index (Fz, Fxn, My, length, n, 1 if solved, then the solve's node shape: :meth:`_node_shape`)
         self.tab = np.zeros((1, N_TAB))
@@ -82,10 +88,10 @@ class FlatTable:
                 p = self._solve_point(i)
         return p
 
-    def _solve_point(self, i: int, publish: bool = True):
+    def _solve_point(self, i: int, shapes: dict | None = None):
         """Solve grid point i (under the table's lock: the solver's state is not shared between threads); published
-        at once, or with ``publish`` False kept in :attr:`points` and :attr:`_shapes` for :meth:`fill_range`'s one
-        publication."""
+        at once, or, given ``shapes``, kept in :attr:`points` and its shape in ``shapes[i]`` for :meth:`fill_range`'s
+        one publication."""
         p = self.points.get(i)
         if p is None:
             # A table point must not depend on the history of solves (bit-identical results for the same
@@ -102,10 +108,10 @@ class FlatTable:
             r = self.solver.solve(i * self.h, self.road_fn)
             p = (r.Fz, r.Fx_nominal, r.My, r.contact_length, r.n_contact)
             shape = self._node_shape(r, i * self.h)
-            if publish:
+            if shapes is None:
                 self._publish(i, p, shape)
             else:
-                self._shapes[i] = shape
+                shapes[i] = shape
             self.points[i] = p
         return p
 
@@ -153,10 +159,9 @@ class FlatTable:
         a real-time run solves the band its ride reaches at initialisation, not one point per step).  The points are
         those :meth:`fill` would solve one by one (each from its fixed anchor), so results do not change."""
         with self._lock:
-            self._shapes = {}
+            shapes: dict[int, np.ndarray] = {}
             for i in range(lo, hi + 1):
-                self._solve_point(i, publish=False)
-            shapes, self._shapes = self._shapes, {}
+                self._solve_point(i, shapes)
             if not shapes:
                 return
             # the table grown to the band by publishing its two end points, then one copy with the others written in
